@@ -1,0 +1,62 @@
+# Talus: DEM run-out of rock-slope failures into water (see README.md).
+#
+# One library per pipeline stage, dependencies pointing one way:
+#   talus_dem       Eigen, OpenMP only (the run-out engine)
+#   talus_ingest    GDAL            (+ dem types)
+#   talus_mesh      CGAL            (+ dem types)
+#   talus_coupling  netCDF          (+ dem types)
+#   talus_pipeline  everything above, plus toml++, CLI11, spdlog, HDF5
+# The executable is placed at build/talus.
+cmake_minimum_required(VERSION 3.25)
+project(talus VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# Portable optimisation level: x86-64-v2 (SSE4.2, POPCNT) runs on every x86-64
+# machine built since about 2009, so a binary built here runs on CI and users'
+# machines alike. -O3 for the hot loops of the engine.
+set(TALUS_ARCH_FLAGS "-march=x86-64-v2" CACHE STRING "Target architecture flags")
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+add_compile_options(-Wall -Wextra ${TALUS_ARCH_FLAGS})
+
+option(TALUS_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+if(TALUS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Before find_package(CGAL): CGAL's config declares BUILD_TESTING OFF otherwise.
+include(CTest)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(GDAL REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(netCDF REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDF_CXX4 REQUIRED IMPORTED_TARGET netcdf-cxx4)
+find_package(HDF5 REQUIRED COMPONENTS C CXX HL)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+add_subdirectory(dem)
+add_subdirectory(ingest)
+add_subdirectory(mesh)
+add_subdirectory(coupling)
+add_subdirectory(pipeline)
+add_subdirectory(bench)
+
+if(BUILD_TESTING)
+  find_package(Catch2 3 REQUIRED)
+  add_subdirectory(tests)
+endif()

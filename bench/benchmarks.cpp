@@ -1,0 +1,120 @@
+// Registry of the benchmarks; the scenes themselves are in bench/*_scene.cpp.
+// Every benchmark prints its set-up, then its figures, and as its last line
+// `particle-steps/s: <value>` (balls x steps / wall seconds of the timed
+// stepping; set-up and settling excluded).
+#include "bench/benchmarks.hpp"
+
+#include "bench/scenes.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <stdexcept>
+
+namespace talus::bench {
+
+namespace {
+
+std::string disabled_list(const BenchmarkOptions& options) {
+  std::string out;
+  for (const auto& name : options.disabled_effects) out += (out.empty() ? "" : ", ") + name;
+  return out.empty() ? "none" : out;
+}
+
+void print_run(const TimedRun& run) {
+  std::printf("balls: %zu at start, %zu at end of the timed steps\n", run.balls_at_start, run.balls_at_end);
+  std::printf("set-up: %.2f s, settling: %.2f s (untimed)\n", run.setup_seconds, run.settle_seconds);
+  std::printf("timed: %ld steps in %.3f s, %llu neighbour rebuilds\n", run.steps, run.seconds,
+              static_cast<unsigned long long>(run.rebuilds));
+  std::printf("contacts per step: %.0f ball-ball, %.0f ball-wall\n", run.mean_ball_ball_contacts, run.mean_ball_wall_contacts);
+  std::printf("cost: %.1f ns per particle-step\n", run.nanoseconds_per_particle_step());
+  std::printf("particle-steps/s: %.4g\n", run.particle_steps_per_second());
+}
+
+BenchmarkOptions with_defaults(const BenchmarkOptions& options) {
+  BenchmarkOptions o = options;
+  if (o.threads < 1) throw std::invalid_argument("threads must be >= 1");
+  return o;
+}
+
+int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const BenchmarkOptions& given) {
+  const BenchmarkOptions options = with_defaults(given);
+  Scene scene = make(options);
+  if (options.settle_steps >= 0) scene.settle_steps = options.settle_steps;
+  std::printf("%s\n", scene.description.c_str());
+  std::printf("threads: %d, effects off: %s, contact law: %s%s%s%s\n", options.threads, disabled_list(options).c_str(),
+              scene.contact.normal_law.c_str(), scene.contact.tangential_law == "none" ? "" : "+coulomb_spring",
+              scene.contact.viscous_damping ? "+viscous_damping" : "", scene.contact.rolling_spring ? "+rolling_spring" : "");
+  std::fflush(stdout);
+  print_run(time_scene(std::move(scene), options));
+  return 0;
+}
+
+// Cost per particle-step of the slope scene at several sizes (scales 0.2, 1,
+// 5 and 20: about 2k, 10k, 50k and 200k balls), 5,000 steps each unless
+// --steps is given; --scale S runs only the sizes up to S times the base.
+int run_sweep(const BenchmarkOptions& given) {
+  BenchmarkOptions options = with_defaults(given);
+  if (options.steps <= 0) options.steps = 5000;
+  const double largest = given.scale > 1.0 ? given.scale : 20.0;
+  std::printf("slope size sweep: %ld steps per size, threads %d, effects off: %s\n", options.steps, options.threads,
+              disabled_list(options).c_str());
+  std::printf("%10s %10s %12s %14s %16s %12s\n", "scale", "balls", "seconds", "ns/ball-step", "particle-steps/s", "contacts/ball");
+  std::fflush(stdout);
+  double lowest_cost = 0, highest_cost = 0, particle_steps = 0, seconds = 0;
+  for (const double scale : {0.2, 1.0, 5.0, 20.0}) {
+    if (scale > largest) break;
+    BenchmarkOptions o = options;
+    o.scale = scale;
+    const TimedRun run = time_scene(make_slope_scene(o, RollingModel::sag_effect), o);
+    const double cost = run.nanoseconds_per_particle_step();
+    lowest_cost = lowest_cost == 0 ? cost : std::min(lowest_cost, cost);
+    highest_cost = std::max(highest_cost, cost);
+    particle_steps += run.particle_steps;
+    seconds += run.seconds;
+    std::printf("%10.1f %10zu %12.3f %14.1f %16.4g %12.2f\n", scale, run.balls_at_start, run.seconds, cost,
+                run.particle_steps_per_second(), 2.0 * run.mean_ball_ball_contacts / static_cast<double>(run.balls_at_start));
+    std::fflush(stdout);
+  }
+  std::printf("cost per particle-step, largest / smallest: %.2f\n", highest_cost / lowest_cost);
+  std::printf("particle-steps/s: %.4g\n", particle_steps / seconds);
+  return 0;
+}
+
+struct Benchmark {
+  std::string name;
+  std::function<int(const BenchmarkOptions&)> run;
+};
+
+const std::vector<Benchmark>& registry() {
+  static const std::vector<Benchmark> benchmarks = {
+      {"slope", [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_slope_scene(b, RollingModel::sag_effect); }, o); }},
+      {"pile", [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_pile_scene(b, RollingModel::sag_effect); }, o); }},
+      {"slope_rolling_spring",
+       [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_slope_scene(b, RollingModel::rolling_spring); }, o); }},
+      {"pile_rolling_spring",
+       [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_pile_scene(b, RollingModel::rolling_spring); }, o); }},
+      {"slope_sweep", run_sweep},
+  };
+  return benchmarks;
+}
+
+}  // namespace
+
+std::vector<std::string> benchmark_names() {
+  std::vector<std::string> names;
+  for (const auto& b : registry()) names.push_back(b.name);
+  return names;
+}
+
+int run_benchmark(const std::string& name, const BenchmarkOptions& options) {
+  for (const auto& b : registry())
+    if (b.name == name) return b.run(options);
+  std::string valid;
+  for (const auto& n : benchmark_names()) valid += (valid.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown benchmark '" + name + "'; valid: " + valid);
+}
+
+}  // namespace talus::bench

@@ -1,0 +1,25 @@
+// Benchmarks run by `talus bench NAME`: scenes built in code, timed stepping,
+// the last printed line is `particle-steps/s: <value>`.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace talus::bench {
+
+struct BenchmarkOptions {
+  int threads = 1;
+  std::vector<std::string> disabled_effects;  // e.g. "rolling_resistance", "shear_spring", "viscous_damping"
+  long steps = 0;                             // 0: the benchmark's own default
+  double scale = 1.0;                         // ball-count multiplier where the benchmark supports it
+  long settle_steps = -1;                     // untimed steps before the timing; -1: the benchmark's own
+};
+
+// Names of the registered benchmarks, for `talus bench --help` and errors.
+std::vector<std::string> benchmark_names();
+
+// Runs one benchmark, printing its figures to standard output; returns 0, or
+// throws std::invalid_argument naming the valid benchmarks for an unknown name.
+int run_benchmark(const std::string& name, const BenchmarkOptions& options);
+
+}  // namespace talus::bench

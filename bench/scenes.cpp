@@ -1,0 +1,108 @@
+// Parts shared by the benchmark scenes: contact parameters, effects, the
+// random radii and the timed run.
+#include "bench/scenes.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+namespace talus::bench {
+
+namespace {
+bool disabled(const BenchmarkOptions& options, const std::string& name) {
+  return std::find(options.disabled_effects.begin(), options.disabled_effects.end(), name) != options.disabled_effects.end();
+}
+
+void check_disabled_names(const BenchmarkOptions& options) {
+  for (const auto& name : options.disabled_effects)
+    if (name != "rolling_resistance" && name != "shear_spring" && name != "viscous_damping")
+      throw std::invalid_argument("unknown effect to disable '" + name +
+                                  "'; valid: rolling_resistance, shear_spring, viscous_damping");
+}
+}  // namespace
+
+double unit_random(std::uint64_t& state) {
+  // splitmix64 (Steele, Lea & Flood 2014): fixed sequence for a fixed seed.
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
+
+dem::ContactSetup bench_contact_setup(const BenchmarkOptions& options, RollingModel rolling) {
+  check_disabled_names(options);
+  dem::ContactSetup setup;
+  setup.normal_law = "linear";
+  setup.tangential_law = disabled(options, "shear_spring") ? "none" : "coulomb_spring";
+  setup.viscous_damping = !disabled(options, "viscous_damping");
+  setup.rolling_spring = rolling == RollingModel::rolling_spring && !disabled(options, "rolling_resistance");
+  const double beta = dem::damping_ratio_from_restitution(0.5);
+  // Ball-ball stiffnesses are those of one ball: two in series give the
+  // contact's 5e8 / 4e8 N/m. Ball-wall stiffnesses are the contact's.
+  setup.ball_ball.normal_stiffness = 1e9;
+  setup.ball_ball.shear_stiffness = 8e8;
+  setup.ball_wall.normal_stiffness = 5e8;
+  setup.ball_wall.shear_stiffness = 4e8;
+  for (auto* family : {&setup.ball_ball, &setup.ball_wall}) {
+    family->friction = 0.5;
+    family->normal_damping_ratio = setup.viscous_damping ? beta : 0.0;
+    family->shear_damping_ratio = setup.viscous_damping ? beta : 0.0;
+    family->rolling_friction = setup.rolling_spring ? bench_rolling_friction : 0.0;
+  }
+  return setup;
+}
+
+std::vector<std::unique_ptr<dem::Effect>> bench_effects(const BenchmarkOptions& options, RollingModel rolling) {
+  check_disabled_names(options);
+  std::vector<std::unique_ptr<dem::Effect>> effects;
+  dem::EffectParameters gravity;
+  gravity.vectors["acceleration"] = dem::Vector3(0.0, 0.0, -9.81);
+  effects.push_back(dem::make_effect("gravity", gravity));
+  if (rolling == RollingModel::sag_effect && !disabled(options, "rolling_resistance")) {
+    dem::EffectParameters sag;
+    sag.numbers["sag"] = bench_sag;
+    effects.push_back(dem::make_effect("rolling_resistance", sag));
+  }
+  return effects;
+}
+
+TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  TimedRun run;
+  scene.settings.threads = options.threads;
+  if (options.steps > 0) scene.timed_steps = options.steps;
+  const auto setup_start = Clock::now();
+  dem::Simulation simulation(std::move(scene.particles), std::move(scene.walls), scene.contact, std::move(scene.effects),
+                             scene.settings);
+  run.setup_seconds = seconds_since(setup_start);
+  const auto settle_start = Clock::now();
+  simulation.run_steps(static_cast<std::uint64_t>(scene.settle_steps));
+  run.settle_seconds = seconds_since(settle_start);
+
+  run.balls_at_start = simulation.particles().size();
+  run.steps = scene.timed_steps;
+  const std::uint64_t rebuilds_before = simulation.neighbour_search().rebuild_count();
+  double particle_steps = 0, ball_ball = 0, ball_wall = 0;
+  const auto start = Clock::now();
+  for (long s = 0; s < scene.timed_steps; ++s) {
+    simulation.step(false);
+    particle_steps += static_cast<double>(simulation.particles().size());
+    ball_ball += static_cast<double>(simulation.last_step_tally().ball_ball_contacts);
+    ball_wall += static_cast<double>(simulation.last_step_tally().ball_wall_contacts);
+  }
+  run.seconds = seconds_since(start);
+  run.particle_steps = particle_steps;
+  run.balls_at_end = simulation.particles().size();
+  run.rebuilds = simulation.neighbour_search().rebuild_count() - rebuilds_before;
+  if (scene.timed_steps > 0) {
+    run.mean_ball_ball_contacts = ball_ball / static_cast<double>(scene.timed_steps);
+    run.mean_ball_wall_contacts = ball_wall / static_cast<double>(scene.timed_steps);
+  }
+  return run;
+}
+
+}  // namespace talus::bench

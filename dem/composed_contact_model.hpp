@@ -1,0 +1,171 @@
+// The contact model for one composed law: histories of ball-ball contacts
+// parallel to the neighbour pair list (remapped by ball ids at each rebuild),
+// up to six wall contacts per ball matched from step to step by their
+// normal, and the two force loops. Included only by contact_registry.cpp,
+// where each registered law is instantiated.
+#pragma once
+
+#include "dem/contact_evaluation.hpp"
+#include "dem/contact_model.hpp"
+#include "dem/parallel.hpp"
+#include "dem/wall_contact_geometry.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace talus::dem {
+
+struct ResolvedCoefficients {
+  std::size_t material_count = 1;
+  std::vector<PairCoefficients> ball_ball;  // material_count^2
+  std::vector<PairCoefficients> ball_wall;  // material_count
+  const PairCoefficients& pair(std::int32_t a, std::int32_t b) const {
+    return ball_ball[static_cast<std::size_t>(a) * material_count + static_cast<std::size_t>(b)];
+  }
+};
+ResolvedCoefficients resolve_coefficients(const ContactSetup& setup);
+double critical_time_step_for(const ContactSetup& setup, const ResolvedCoefficients& coefficients, const Particles& particles);
+
+struct PairKey {
+  std::int64_t low, high;
+  auto operator<=>(const PairKey&) const = default;
+};
+
+template <class Law>
+class ComposedContactModel final : public ContactModel {
+  using History = typename Law::History;
+
+ public:
+  explicit ComposedContactModel(const ContactSetup& setup)
+      : setup_(setup), coefficients_(resolve_coefficients(setup)), options_{setup.dashpot_mode, setup.shear_damping_during_slip} {}
+
+  std::string name() const override {
+    return std::string(Law::NormalPart::name) + "+" + Law::TangentialPart::name + (Law::damped ? "+viscous_damping" : "") +
+           (Law::rolling ? "+rolling_spring" : "");
+  }
+
+  void on_rebuild(const Particles& particles, const NeighbourSearch& search) override {
+    std::vector<std::pair<PairKey, std::size_t>> old;
+    for (std::size_t k = 0; k < touching_.size(); ++k)
+      if (touching_[k]) old.emplace_back(keys_[k], k);
+    std::sort(old.begin(), old.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    const std::size_t n = search.pair_count();
+    std::vector<History> history(n);
+    std::vector<std::uint8_t> touching(n, 0), lower_first(n, 0);
+    std::vector<PairKey> keys(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::int64_t a = particles.id[static_cast<std::size_t>(search.pair_first()[k])];
+      const std::int64_t b = particles.id[static_cast<std::size_t>(search.pair_second()[k])];
+      keys[k] = {std::min(a, b), std::max(a, b)};
+      lower_first[k] = a < b;
+      const auto found = std::lower_bound(old.begin(), old.end(), keys[k], [](const auto& e, const PairKey& key) { return e.first < key; });
+      if (found == old.end() || !(found->first == keys[k])) continue;
+      history[k] = history_[found->second];
+      if (lower_first_[found->second] != lower_first[k]) history[k].flip();
+      touching[k] = 1;
+    }
+    history_.swap(history);
+    touching_.swap(touching);
+    lower_first_.swap(lower_first);
+    keys_.swap(keys);
+    ensure_wall_storage(particles.size());
+  }
+
+  void on_permute(const std::vector<std::int32_t>& kept) override {
+    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+    WallContactTable table;
+    std::vector<History> history(kept.size() * K);
+    table.count.resize(kept.size());
+    table.records.resize(kept.size() * K);
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      const auto old = static_cast<std::size_t>(kept[i]);
+      if (old >= walls_.count.size()) continue;
+      table.count[i] = walls_.count[old];
+      std::copy_n(walls_.records.begin() + static_cast<std::ptrdiff_t>(old * K), K, table.records.begin() + static_cast<std::ptrdiff_t>(i * K));
+      std::copy_n(wall_history_.begin() + static_cast<std::ptrdiff_t>(old * K), K, history.begin() + static_cast<std::ptrdiff_t>(i * K));
+    }
+    walls_ = std::move(table);
+    wall_history_.swap(history);
+  }
+
+  void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+               bool measure_energy, ContactStepTally& tally) override {
+    ensure_wall_storage(particles.size());
+    compute_ball_ball(particles, search, dt, measure_energy, tally);
+    compute_ball_wall(particles, search, walls, dt, measure_energy, tally);
+  }
+
+  const WallContactTable& wall_contacts() const override { return walls_; }
+
+  void forget_wall(std::int32_t wall) override {
+    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+    for (std::size_t i = 0; i < walls_.count.size(); ++i) {
+      std::size_t kept = 0;
+      for (std::size_t s = 0; s < walls_.count[i]; ++s) {
+        if (walls_.records[i * K + s].wall == wall) continue;
+        walls_.records[i * K + kept] = walls_.records[i * K + s];
+        wall_history_[i * K + kept] = wall_history_[i * K + s];
+        ++kept;
+      }
+      walls_.count[i] = static_cast<std::uint8_t>(kept);
+    }
+  }
+
+  std::vector<int> contact_counts(const Particles& particles, const NeighbourSearch& search) const override {
+    std::vector<int> counts(particles.size(), 0);
+    for (std::size_t k = 0; k < touching_.size() && k < search.pair_count(); ++k)
+      if (touching_[k]) {
+        ++counts[static_cast<std::size_t>(search.pair_first()[k])];
+        ++counts[static_cast<std::size_t>(search.pair_second()[k])];
+      }
+    for (std::size_t i = 0; i < counts.size() && i < walls_.count.size(); ++i) counts[i] += walls_.count[i];
+    return counts;
+  }
+
+  double critical_time_step(const Particles& particles) const override {
+    return critical_time_step_for(setup_, coefficients_, particles);
+  }
+
+ private:
+  void ensure_wall_storage(std::size_t n) {
+    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+    if (walls_.count.size() == n) return;
+    walls_.count.resize(n, 0);
+    walls_.records.resize(n * K);
+    wall_history_.resize(n * K);
+  }
+
+  void prepare_thread_buffers(std::size_t n, int threads) {
+    force_buffers_.resize(static_cast<std::size_t>(threads));
+    torque_buffers_.resize(static_cast<std::size_t>(threads));
+    for (int t = 1; t < threads; ++t) {
+      force_buffers_[static_cast<std::size_t>(t)].assign(n, Vector3::Zero());
+      torque_buffers_[static_cast<std::size_t>(t)].assign(n, Vector3::Zero());
+    }
+  }
+
+  void compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy, ContactStepTally& tally);
+  void compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+                         bool measure_energy, ContactStepTally& tally);
+  void wall_contacts_of_ball(std::size_t i, const Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
+                             std::vector<WallContactGeometry>& geometry, MeshContactScratch& scratch) const;
+
+  ContactSetup setup_;
+  ResolvedCoefficients coefficients_;
+  DampingOptions options_;
+  std::vector<History> history_;
+  std::vector<std::uint8_t> touching_, lower_first_;
+  std::vector<PairKey> keys_;
+  WallContactTable walls_;
+  std::vector<History> wall_history_;
+  std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;
+};
+
+}  // namespace talus::dem
+
+#include "dem/composed_contact_model_loops.hpp"

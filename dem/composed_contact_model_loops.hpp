@@ -1,0 +1,199 @@
+// The two force loops of ComposedContactModel (included by its header).
+// Ball-ball: parallel over pairs, each thread adding into its own force
+// buffer (thread 0 into the particles), then summed in a fixed order, so a
+// run is reproducible for a given thread count. Ball-wall: parallel over
+// balls, each ball's contacts found, matched to last step's and evaluated.
+#pragma once
+
+namespace talus::dem {
+
+template <class Law>
+void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy,
+                                                  ContactStepTally& tally) {
+  const std::size_t pair_count = search.pair_count();
+  const std::size_t n = p.size();
+  const int threads = thread_count_for(pair_count);
+  prepare_thread_buffers(n, threads);
+  const std::int32_t* first = search.pair_first().data();
+  const std::int32_t* second = search.pair_second().data();
+  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
+  std::size_t contacts = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts)
+  {
+    const int thread = omp_get_thread_num();
+    Vector3* force = thread == 0 ? p.force.data() : force_buffers_[static_cast<std::size_t>(thread)].data();
+    Vector3* torque = thread == 0 ? p.torque.data() : torque_buffers_[static_cast<std::size_t>(thread)].data();
+    DissipationTally local;
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < pair_count; ++k) {
+      const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
+      const Vector3 offset = p.position[j] - p.position[i];
+      const double radius_sum = p.radius[i] + p.radius[j];
+      const double distance_squared = offset.squaredNorm();
+      if (distance_squared >= radius_sum * radius_sum) {
+        if (touching_[k]) {
+          touching_[k] = 0;
+          history_[k] = History{};
+        }
+        continue;
+      }
+      touching_[k] = 1;
+      ++contacts;
+      const double distance = std::sqrt(distance_squared);
+      const Vector3 normal = offset / distance;
+      const double overlap = radius_sum - distance;
+      const Vector3 lever_i = (p.radius[i] - 0.5 * overlap) * normal;
+      const Vector3 lever_j = -(p.radius[j] - 0.5 * overlap) * normal;
+      const ContactInput input{normal,
+                               overlap,
+                               (p.velocity[i] + p.spin[i].cross(lever_i)) - (p.velocity[j] + p.spin[j].cross(lever_j)),
+                               p.spin[i] - p.spin[j],
+                               p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
+                               p.radius[i] * p.radius[j] / radius_sum,
+                               &coefficients_.pair(p.material[i], p.material[j])};
+      const ContactOutput out = Law::evaluate(input, history_[k], options_, dt, local);
+      force[i] += out.force;
+      force[j] -= out.force;
+      torque[i] += lever_i.cross(out.force) + out.moment;
+      torque[j] -= lever_j.cross(out.force) + out.moment;
+      if (measure_energy) elastic += Law::stored_energy(input, history_[k]);
+    }
+    normal_damping += local.normal_damping;
+    shear_damping += local.shear_damping;
+    slip += local.slip;
+    rolling_slip += local.rolling_slip;
+  }
+  if (threads > 1) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i)
+      for (int t = 1; t < threads; ++t) {
+        auto& f = force_buffers_[static_cast<std::size_t>(t)][i];
+        auto& m = torque_buffers_[static_cast<std::size_t>(t)][i];
+        p.force[i] += f;
+        p.torque[i] += m;
+        f.setZero();
+        m.setZero();
+      }
+  }
+  tally.dissipation.normal_damping += normal_damping;
+  tally.dissipation.shear_damping += shear_damping;
+  tally.dissipation.slip += slip;
+  tally.dissipation.rolling_slip += rolling_slip;
+  tally.elastic_energy += elastic;
+  tally.ball_ball_contacts += contacts;
+}
+
+template <class Law>
+void ComposedContactModel<Law>::wall_contacts_of_ball(std::size_t i, const Particles& p, const NeighbourSearch& search,
+                                                      const std::vector<Wall>& walls, std::vector<WallContactGeometry>& geometry,
+                                                      MeshContactScratch& scratch) const {
+  geometry.clear();
+  const auto candidates = search.wall_candidates(i);
+  std::size_t k = 0;
+  while (k < candidates.size()) {
+    const std::int32_t wall_index = candidates[k].wall;
+    const Wall& wall = walls[static_cast<std::size_t>(wall_index)];
+    std::size_t end = k + 1;
+    while (end < candidates.size() && candidates[end].wall == wall_index) ++end;
+    if (wall.active) {
+      if (wall.kind == Wall::Kind::plane) {
+        WallContactGeometry g;
+        if (plane_contact(wall.plane, p.position[i], p.radius[i], wall_index, g)) geometry.push_back(g);
+      } else {
+        scratch.hits.clear();
+        thread_local std::vector<std::int32_t> triangles;
+        triangles.clear();
+        for (std::size_t c = k; c < end; ++c) triangles.push_back(candidates[c].triangle);
+        mesh_contacts(*wall.mesh, triangles, p.position[i], p.radius[i], wall_index, geometry, scratch);
+      }
+    }
+    k = end;
+  }
+}
+
+template <class Law>
+void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
+                                                  double dt, bool measure_energy, ContactStepTally& tally) {
+  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+  const std::size_t n = p.size();
+  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
+  std::size_t contacts = 0, overflow = 0;
+#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow) num_threads(thread_count_for(n))
+  {
+    std::vector<WallContactGeometry> geometry;
+    MeshContactScratch scratch;
+    DissipationTally local;
+    std::array<WallContactRecord, K> records;
+    std::array<History, K> histories;
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t old_count = walls_.count[i];
+      if (search.wall_candidates(i).empty() && old_count == 0) continue;
+      wall_contacts_of_ball(i, p, search, walls, geometry, scratch);
+      if (geometry.size() > K) ++overflow;
+      const std::size_t new_count = std::min(geometry.size(), K);
+      std::uint32_t used = 0;  // old slots already matched
+      for (std::size_t g = 0; g < new_count; ++g) {
+        WallContactGeometry& contact = geometry[g];
+        const bool is_mesh = walls[static_cast<std::size_t>(contact.wall)].kind == Wall::Kind::mesh;
+        // Match with last step's contact of the same wall whose normal is closest (within 60 degrees).
+        int match = -1;
+        double best = 0.5;
+        for (std::size_t s = 0; s < old_count; ++s) {
+          const WallContactRecord& old = walls_.records[i * K + s];
+          if (old.wall != contact.wall || (used >> s) & 1u) continue;
+          const double alignment = std::abs(old.normal.dot(contact.normal));
+          if (alignment > best) {
+            best = alignment;
+            match = static_cast<int>(s);
+          }
+        }
+        histories[g] = History{};
+        if (match >= 0) {
+          used |= 1u << match;
+          histories[g] = wall_history_[i * K + static_cast<std::size_t>(match)];
+          // A ball is pushed back to the side it came from: never through a mesh.
+          if (is_mesh && walls_.records[i * K + static_cast<std::size_t>(match)].normal.dot(contact.normal) < 0.0) {
+            contact.normal = -contact.normal;
+            contact.distance = -contact.distance;
+          }
+        }
+        const double overlap = p.radius[i] - contact.distance;
+        const Vector3 lever = -std::max(contact.distance, 0.0) * contact.normal;
+        const ContactInput input{-contact.normal,
+                                 overlap,
+                                 p.velocity[i] + p.spin[i].cross(lever),
+                                 p.spin[i],
+                                 p.mass[i],
+                                 p.radius[i],
+                                 &coefficients_.ball_wall[static_cast<std::size_t>(p.material[i])]};
+        const ContactOutput out = Law::evaluate(input, histories[g], options_, dt, local);
+        p.force[i] += out.force;
+        p.torque[i] += lever.cross(out.force) + out.moment;
+        records[g] = {contact.normal, out.normal_force, contact.wall};
+        if (measure_energy) elastic += Law::stored_energy(input, histories[g]);
+      }
+      for (std::size_t g = 0; g < new_count; ++g) {
+        walls_.records[i * K + g] = records[g];
+        wall_history_[i * K + g] = histories[g];
+      }
+      walls_.count[i] = static_cast<std::uint8_t>(new_count);
+      contacts += new_count;
+    }
+    normal_damping += local.normal_damping;
+    shear_damping += local.shear_damping;
+    slip += local.slip;
+    rolling_slip += local.rolling_slip;
+  }
+  if (overflow > 0)
+    throw std::runtime_error(std::to_string(overflow) + " ball(s) touch more than " + std::to_string(K) +
+                             " wall patches at once; the wall mesh is degenerate or a ball is far inside it");
+  tally.dissipation.normal_damping += normal_damping;
+  tally.dissipation.shear_damping += shear_damping;
+  tally.dissipation.slip += slip;
+  tally.dissipation.rolling_slip += rolling_slip;
+  tally.elastic_energy += elastic;
+  tally.ball_wall_contacts += contacts;
+}
+
+}  // namespace talus::dem

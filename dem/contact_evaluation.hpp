@@ -1,0 +1,119 @@
+// Evaluation of one contact by a composed law: normal force with optional
+// dashpot (paper Eqs. 5-7, both PFC dashpot modes), tangential spring with
+// Coulomb slip (paper 2.4), optional rolling spring (PFC rrlinear). Every
+// joule the law removes is tallied by mechanism.
+#pragma once
+
+#include "dem/contact_law.hpp"
+
+#include <type_traits>
+
+namespace talus::dem {
+
+template <class Normal, class Tangential, bool Damped, bool Rolling>
+struct ComposedLaw {
+  using NormalPart = Normal;
+  using TangentialPart = Tangential;
+  static constexpr bool damped = Damped;
+  static constexpr bool rolling = Rolling;
+
+  struct History {
+    typename Tangential::State tangential{};
+    std::conditional_t<Rolling, VectorState, EmptyState> rolling_moment{};
+    void flip() {
+      tangential.flip();
+      rolling_moment.flip();
+    }
+  };
+
+  static double tangential_stiffness(const ContactInput& c) {
+    if constexpr (Tangential::enabled) return Tangential::stiffness(c);
+    else return Normal::stiffness(c);
+  }
+
+  static double shear_dashpot(const ContactInput& c) {
+    const double beta = c.coefficients->shear_damping_ratio;
+    if constexpr (std::is_same_v<Normal, HertzNormal>) return 2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(tangential_stiffness(c) * c.effective_mass);
+    else return 2.0 * beta * std::sqrt(c.effective_mass * tangential_stiffness(c));
+  }
+
+  static double normal_force(const ContactInput& c, double approach_speed, const DampingOptions& options, double dt,
+                             DissipationTally& tally) {
+    const double elastic = Normal::elastic_force(c);
+    if constexpr (!Damped) return elastic;
+    double damping = Normal::dashpot(c, c.coefficients->normal_damping_ratio) * approach_speed;
+    if (options.mode == NormalDashpotMode::no_tension && elastic + damping < 0.0) damping = -elastic;
+    tally.normal_damping += damping * approach_speed * dt;
+    return elastic + damping;
+  }
+
+  static Vector3 tangential_force(const ContactInput& c, History& h, const Vector3& tangential_velocity, double normal,
+                                  const DampingOptions& options, double dt, DissipationTally& tally) {
+    if constexpr (!Tangential::enabled) return Vector3::Zero();
+    else {
+      rotate_into_plane(h.tangential.value, c.normal);
+      const Vector3 spring = Tangential::spring_force(h.tangential, c, tangential_velocity, dt);
+      Vector3 dashpot = Vector3::Zero();
+      if constexpr (Damped) dashpot = -shear_dashpot(c) * tangential_velocity;
+      const double limit = c.coefficients->friction * std::max(normal, 0.0);
+      Vector3 total = spring + dashpot;
+      const double total_norm = total.norm();
+      if (total_norm > limit) {  // slip: |F_s| = mu F_n
+        if (!options.shear_damping_during_slip) dashpot.setZero();
+        const Vector3 along = options.shear_damping_during_slip ? total : spring;
+        const double along_norm = along.norm();
+        total = along_norm > 0.0 ? Vector3(limit / along_norm * along) : Vector3::Zero();
+        const Vector3 new_spring = total - dashpot;
+        // Slip work: what the midpoint spring force did, less the change of stored energy. (The
+        // stored energy of the trial force overcounts by k |v_t dt|^2 / 2 a step, all of it when mu = 0.)
+        const double k = Tangential::stiffness(c);
+        const Vector3 old_spring = spring + k * dt * tangential_velocity;
+        tally.slip += (spring - new_spring).dot(old_spring + new_spring) / (2.0 * k);
+        Tangential::set_spring_force(h.tangential, c, new_spring);
+      }
+      tally.shear_damping -= dashpot.dot(tangential_velocity) * dt;
+      return total;
+    }
+  }
+
+  static Vector3 rolling_moment(const ContactInput& c, History& h, double normal, double dt, DissipationTally& tally) {
+    if constexpr (!Rolling) return Vector3::Zero();
+    else {
+      Vector3& moment = h.rolling_moment.value;
+      rotate_into_plane(moment, c.normal);
+      const Vector3 rolling_spin = c.relative_spin - c.relative_spin.dot(c.normal) * c.normal;
+      const double stiffness = tangential_stiffness(c) * c.effective_radius * c.effective_radius;  // k_r = k_s R^2
+      moment -= stiffness * rolling_spin * dt;
+      const double limit = c.coefficients->rolling_friction * c.effective_radius * std::max(normal, 0.0);
+      const double magnitude = moment.norm();
+      if (magnitude > limit) {  // slip work as for the shear spring: midpoint moment, less the stored change
+        const Vector3 old_moment = moment + stiffness * rolling_spin * dt;
+        const Vector3 new_moment = magnitude > 0.0 ? Vector3(limit / magnitude * moment) : Vector3::Zero();
+        tally.rolling_slip += (moment - new_moment).dot(old_moment + new_moment) / (2.0 * stiffness);
+        moment = new_moment;
+      }
+      return moment;
+    }
+  }
+
+  static ContactOutput evaluate(const ContactInput& c, History& h, const DampingOptions& options, double dt,
+                                DissipationTally& tally) {
+    const double approach_speed = c.relative_velocity.dot(c.normal);
+    const double normal = normal_force(c, approach_speed, options, dt, tally);
+    const Vector3 tangential_velocity = c.relative_velocity - approach_speed * c.normal;
+    const Vector3 tangential = tangential_force(c, h, tangential_velocity, normal, options, dt, tally);
+    return {tangential - normal * c.normal, rolling_moment(c, h, normal, dt, tally), normal};
+  }
+
+  static double stored_energy(const ContactInput& c, const History& h) {
+    double energy = Normal::elastic_energy(c);
+    if constexpr (Tangential::enabled) energy += Tangential::energy(h.tangential, c);
+    if constexpr (Rolling) {
+      const double stiffness = tangential_stiffness(c) * c.effective_radius * c.effective_radius;
+      energy += h.rolling_moment.value.squaredNorm() / (2.0 * stiffness);
+    }
+    return energy;
+  }
+};
+
+}  // namespace talus::dem

@@ -1,0 +1,133 @@
+// The contact law, composed at compile time from parts (as MercuryDPM's
+// Interaction<Normal, Friction, ...>): a normal law (linear or Hertz), a
+// tangential law (none, incremental Coulomb spring, Mindlin no-slip), the
+// viscous dashpots (paper Eqs. 5-7) and the rolling spring, each either
+// present or an empty part that compiles away. One function evaluates a
+// contact for ball-ball and ball-wall alike.
+#pragma once
+
+#include "dem/contact_setup.hpp"
+#include "dem/particles.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace talus::dem {
+
+// Coefficients of one contact family resolved for a material pair.
+struct PairCoefficients {
+  double normal_stiffness = 0;  // N/m, linear contact stiffness
+  double shear_stiffness = 0;   // N/m
+  double friction = 0;
+  double normal_damping_ratio = 0, shear_damping_ratio = 0;
+  double rolling_friction = 0;
+  double effective_youngs = 0;  // E*, Pa (hertz)
+  double effective_shear = 0;   // G*, Pa (mindlin)
+};
+
+struct ContactInput {
+  Vector3 normal;              // unit, from ball i towards the other body
+  double overlap;              // m, > 0
+  Vector3 relative_velocity;   // of i's contact point relative to the other body's, m/s
+  Vector3 relative_spin;       // omega_i - omega_other, rad/s
+  double effective_mass;       // kg: m1 m2 / (m1 + m2), or m for a wall
+  double effective_radius;     // m: r1 r2 / (r1 + r2), or r for a wall
+  const PairCoefficients* coefficients;
+};
+
+struct ContactOutput {
+  Vector3 force;           // on ball i, N
+  Vector3 moment;          // rolling moment on ball i (not from force x lever), N m
+  double normal_force;     // total normal force, N (may be < 0 in full dashpot mode)
+};
+
+struct DissipationTally {
+  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0;  // J
+};
+
+struct EmptyState {
+  void flip() {}
+  bool operator==(const EmptyState&) const = default;
+};
+struct VectorState {
+  Vector3 value = Vector3::Zero();
+  void flip() { value = -value; }
+};
+
+// ---- normal parts ----------------------------------------------------------
+struct LinearNormal {
+  static constexpr const char* name = "linear";
+  static double elastic_force(const ContactInput& c) { return c.coefficients->normal_stiffness * c.overlap; }
+  static double stiffness(const ContactInput& c) { return c.coefficients->normal_stiffness; }
+  // Paper Eq. 7: C = 2 beta sqrt(m k).
+  static double dashpot(const ContactInput& c, double beta) { return 2.0 * beta * std::sqrt(c.effective_mass * stiffness(c)); }
+  static double elastic_energy(const ContactInput& c) { return 0.5 * c.coefficients->normal_stiffness * c.overlap * c.overlap; }
+};
+
+struct HertzNormal {
+  static constexpr const char* name = "hertz";
+  // F = 4/3 E* sqrt(R*) delta^(3/2) (Hertz 1882).
+  static double elastic_force(const ContactInput& c) {
+    return 4.0 / 3.0 * c.coefficients->effective_youngs * std::sqrt(c.effective_radius) * std::pow(c.overlap, 1.5);
+  }
+  // Tangent stiffness S_n = 2 E* sqrt(R* delta).
+  static double stiffness(const ContactInput& c) { return 2.0 * c.coefficients->effective_youngs * std::sqrt(c.effective_radius * c.overlap); }
+  // Tsuji et al. (1992) dashpot as in LIGGGHTS: C = 2 sqrt(5/6) beta sqrt(S_n m*).
+  static double dashpot(const ContactInput& c, double beta) { return 2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(stiffness(c) * c.effective_mass); }
+  static double elastic_energy(const ContactInput& c) { return 0.4 * elastic_force(c) * c.overlap; }
+};
+
+// ---- tangential parts ------------------------------------------------------
+struct NoTangential {
+  static constexpr const char* name = "none";
+  using State = EmptyState;
+  static constexpr bool enabled = false;
+};
+
+// Incremental shear force (PFC's linear model): rotated with the contact
+// plane, incremented by -k_s v_t dt, limited by Coulomb slip (paper 2.4).
+struct CoulombSpring {
+  static constexpr const char* name = "coulomb_spring";
+  using State = VectorState;  // shear force on ball i, N
+  static constexpr bool enabled = true;
+  static double stiffness(const ContactInput& c) { return c.coefficients->shear_stiffness; }
+  static Vector3 spring_force(State& s, const ContactInput& c, const Vector3& tangential_velocity, double dt) {
+    s.value -= stiffness(c) * tangential_velocity * dt;
+    return s.value;
+  }
+  static void set_spring_force(State& s, const ContactInput&, const Vector3& force) { s.value = force; }
+  static double energy(const State& s, const ContactInput& c) { return s.value.squaredNorm() / (2.0 * stiffness(c)); }
+  static double energy_of_force(const Vector3& f, const ContactInput& c) { return f.squaredNorm() / (2.0 * stiffness(c)); }
+};
+
+// Mindlin no-slip tangential stiffness k_t = 8 G* sqrt(R* delta), acting on
+// the accumulated tangential displacement (as LIGGGHTS' tangential history).
+struct MindlinTangential {
+  static constexpr const char* name = "mindlin";
+  using State = VectorState;  // tangential displacement of i relative to the other body, m
+  static constexpr bool enabled = true;
+  static double stiffness(const ContactInput& c) { return 8.0 * c.coefficients->effective_shear * std::sqrt(c.effective_radius * c.overlap); }
+  static Vector3 spring_force(State& s, const ContactInput& c, const Vector3& tangential_velocity, double dt) {
+    s.value += tangential_velocity * dt;
+    return -stiffness(c) * s.value;
+  }
+  static void set_spring_force(State& s, const ContactInput& c, const Vector3& force) { s.value = -force / stiffness(c); }
+  static double energy(const State& s, const ContactInput& c) { return 0.5 * stiffness(c) * s.value.squaredNorm(); }
+  static double energy_of_force(const Vector3& f, const ContactInput& c) { return f.squaredNorm() / (2.0 * stiffness(c)); }
+};
+
+struct DampingOptions {
+  NormalDashpotMode mode = NormalDashpotMode::full;
+  bool shear_damping_during_slip = true;
+};
+
+// Keeps a stored tangential vector in the current contact plane, with its magnitude.
+inline void rotate_into_plane(Vector3& value, const Vector3& normal) {
+  const double magnitude_squared = value.squaredNorm();
+  if (magnitude_squared == 0.0) return;
+  value -= value.dot(normal) * normal;
+  const double projected_squared = value.squaredNorm();
+  if (projected_squared > 0.0) value *= std::sqrt(magnitude_squared / projected_squared);
+}
+
+}  // namespace talus::dem

@@ -1,0 +1,75 @@
+// The contact model of a run: one object, built once from the scene's
+// contact setup by name through the registry, that owns the contact histories
+// (shear springs, rolling springs) of ball-ball and ball-wall contacts and
+// computes all contact forces of a step. The law is a compile-time
+// composition (contact_law.hpp); the virtual call happens once per step.
+#pragma once
+
+#include "dem/contact_law.hpp"
+#include "dem/contact_setup.hpp"
+#include "dem/neighbour_search.hpp"
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace talus::dem {
+
+// A ball's contacts with walls, visible to whole-step effects such as rolling
+// resistance by sag. At most `capacity` per ball; more is an error.
+struct WallContactRecord {
+  Vector3 normal = Vector3::UnitZ();  // unit, from the wall towards the ball centre
+  double normal_force = 0;            // N
+  std::int32_t wall = -1;
+};
+
+struct WallContactTable {
+  static constexpr int capacity = 6;
+  std::vector<std::uint8_t> count;            // per ball
+  std::vector<WallContactRecord> records;     // ball * capacity + slot
+};
+
+struct ContactStepTally {
+  DissipationTally dissipation;  // J, this step
+  double elastic_energy = 0;     // J, stored in all springs now (only when asked)
+  std::size_t ball_ball_contacts = 0, ball_wall_contacts = 0;
+};
+
+class ContactModel {
+ public:
+  virtual ~ContactModel() = default;
+  virtual std::string name() const = 0;
+  // Lists remapped after the neighbour search rebuilt them (histories follow ball ids).
+  virtual void on_rebuild(const Particles& particles, const NeighbourSearch& search) = 0;
+  // Before particles.permute(kept): per-ball data follows the balls.
+  virtual void on_permute(const std::vector<std::int32_t>& kept_old_indices) = 0;
+  // Adds contact forces and torques to particles.force / torque.
+  virtual void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+                       bool measure_energy, ContactStepTally& tally) = 0;
+  virtual const WallContactTable& wall_contacts() const = 0;
+  virtual void forget_wall(std::int32_t wall) = 0;
+  // Number of current contacts of each ball (ball-ball and ball-wall).
+  virtual std::vector<int> contact_counts(const Particles& particles, const NeighbourSearch& search) const = 0;
+  // PFC's estimate: min over balls and contact families of sqrt(m/k), rotation included (Hertz: Rayleigh step).
+  virtual double critical_time_step(const Particles& particles) const = 0;
+};
+
+struct ContactModelEntry {
+  std::string normal_law;
+  std::string tangential_law;
+  bool viscous_damping;
+  bool rolling_spring;
+  std::function<std::unique_ptr<ContactModel>(const ContactSetup&)> make;
+};
+
+// Every composed law that can be chosen; tests loop over it.
+const std::vector<ContactModelEntry>& contact_model_registry();
+// Throws std::invalid_argument listing the valid normal/tangential names.
+std::unique_ptr<ContactModel> make_contact_model(const ContactSetup& setup);
+std::vector<std::string> normal_law_names();
+std::vector<std::string> tangential_law_names(const std::string& normal_law);
+
+}  // namespace talus::dem

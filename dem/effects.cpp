@@ -1,0 +1,180 @@
+// The registered whole-step effects of the engine.
+#include "dem/effects.hpp"
+
+#include "dem/parallel.hpp"
+
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+namespace talus::dem {
+
+double EffectParameters::number(const std::string& key) const {
+  const auto it = numbers.find(key);
+  if (it == numbers.end()) throw std::invalid_argument("effect parameter '" + key + "' is missing");
+  return it->second;
+}
+
+Vector3 EffectParameters::vector(const std::string& key) const {
+  const auto it = vectors.find(key);
+  if (it == vectors.end()) throw std::invalid_argument("effect parameter '" + key + "' is missing");
+  return it->second;
+}
+
+namespace {
+
+// Gravity as a body force, F = m g; potential energy -m g.x.
+class Gravity final : public Effect {
+ public:
+  explicit Gravity(const Vector3& acceleration) : acceleration_(acceleration) {}
+  std::string name() const override { return "gravity"; }
+  unsigned hooks() const override { return hook_body_force; }
+  void add_body_forces(Particles& p) override {
+    const std::size_t n = p.size();
+#pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
+    for (std::size_t i = 0; i < n; ++i) p.force[i] += p.mass[i] * acceleration_;
+  }
+  double potential_energy(const Particles& p) const override {
+    double energy = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) energy -= p.mass[i] * acceleration_.dot(p.position[i]);
+    return energy;
+  }
+
+ private:
+  Vector3 acceleration_;  // m/s^2
+};
+
+// Paper Eq. 3: F_d = -alpha |F| sign(v) per degree of freedom (Cundall 1987).
+class LocalDamping final : public Effect {
+ public:
+  explicit LocalDamping(double coefficient) : coefficient_(coefficient) {
+    if (!(coefficient >= 0.0 && coefficient < 1.0)) throw std::invalid_argument("local_damping.coefficient must be in [0, 1)");
+  }
+  std::string name() const override { return "local_damping"; }
+  unsigned hooks() const override { return hook_force_modifier; }
+  void modify_forces(Particles& p, double dt) override {
+    const std::size_t n = p.size();
+    double dissipated = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(n))
+    for (std::size_t i = 0; i < n; ++i)
+      for (int a = 0; a < 3; ++a) {
+        const double f = -coefficient_ * std::abs(p.force[i][a]) * sign(p.velocity[i][a]);
+        const double t = -coefficient_ * std::abs(p.torque[i][a]) * sign(p.spin[i][a]);
+        p.force[i][a] += f;
+        p.torque[i][a] += t;
+        dissipated -= (f * p.velocity[i][a] + t * p.spin[i][a]) * dt;
+      }
+    dissipated_ += dissipated;
+  }
+  double dissipated_energy() const override { return dissipated_; }
+
+ private:
+  static double sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+  double coefficient_;
+  double dissipated_ = 0.0;
+};
+
+// Paper Eqs. 9-16: rolling resistance by sag u_rr. After the step's
+// integration, each ball rolling on a wall loses
+//   d_omega = (N / m) c_rr dt / (r (r_rr - 2/5 r)),  c_rr = sqrt(2 r u - u^2), r_rr = r - u,
+// from the rolling part of its spin (spin less its component along the
+// contact normal), never reversing it. On flat ground N = m g: Eq. 14.
+class RollingResistanceBySag final : public Effect {
+ public:
+  explicit RollingResistanceBySag(double sag) : sag_(sag) {
+    if (!(sag >= 0.0)) throw std::invalid_argument("rolling_resistance.sag must be >= 0");
+  }
+  std::string name() const override { return "rolling_resistance"; }
+  unsigned hooks() const override { return hook_after_integration; }
+  void check(const Particles& p) const override {
+    if (!p.empty() && !(sag_ < 0.6 * p.min_radius()))
+      throw std::invalid_argument("rolling_resistance.sag = " + std::to_string(sag_) +
+                                  " m must be below 0.6 x the smallest ball radius (" + std::to_string(0.6 * p.min_radius()) +
+                                  " m): Eq. 14 of Poisel & Preh needs r_rr - 2/5 r > 0");
+  }
+  void after_integration(Particles& p, const ContactModel& contacts, double dt) override {
+    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+    const WallContactTable& table = contacts.wall_contacts();
+    const std::size_t n = p.size();
+    double dissipated = 0.0;
+#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(n))
+    for (std::size_t i = 0; i < n; ++i) {
+      if (table.count[i] == 0) continue;
+      const double r = p.radius[i];
+      const double c_rr = std::sqrt(2.0 * r * sag_ - sag_ * sag_);
+      const double lever = r * ((r - sag_) - 0.4 * r);
+      const double before = p.spin[i].squaredNorm();
+      for (std::size_t s = 0; s < table.count[i]; ++s) {
+        const WallContactRecord& contact = table.records[i * K + s];
+        if (contact.normal_force <= 0.0) continue;
+        const double decrement = contact.normal_force * p.inverse_mass[i] * c_rr * dt / lever;
+        const Vector3 rolling = p.spin[i] - p.spin[i].dot(contact.normal) * contact.normal;
+        const double magnitude = rolling.norm();
+        if (magnitude == 0.0) continue;
+        p.spin[i] -= rolling * (std::min(decrement, magnitude) / magnitude);
+      }
+      dissipated += 0.5 / p.inverse_inertia[i] * (before - p.spin[i].squaredNorm());
+    }
+    dissipated_ += dissipated;
+  }
+  double dissipated_energy() const override { return dissipated_; }
+
+ private:
+  double sag_;  // m
+  double dissipated_ = 0.0;
+};
+
+std::mutex counts_mutex;
+std::map<std::string, long>& construction_counts() {
+  static std::map<std::string, long> counts;
+  return counts;
+}
+
+template <class Make>
+EffectEntry counted(std::string name, std::string description, Make make) {
+  return {name, std::move(description), [name, make](const EffectParameters& parameters) -> std::unique_ptr<Effect> {
+            auto effect = make(parameters);
+            std::lock_guard lock(counts_mutex);
+            ++construction_counts()[name];
+            return effect;
+          }};
+}
+
+}  // namespace
+
+const std::vector<EffectEntry>& effect_registry() {
+  static const std::vector<EffectEntry> registry = {
+      counted("gravity", "body force m g (acceleration, m/s^2)",
+              [](const EffectParameters& e) { return std::make_unique<Gravity>(e.vector("acceleration")); }),
+#ifndef TALUS_MINIMAL_ENGINE  // bench/: gravity only, to price switched-off effects
+      counted("local_damping", "Cundall's local damping, paper Eq. 3 (coefficient alpha); for settling, off in run-out",
+              [](const EffectParameters& e) { return std::make_unique<LocalDamping>(e.number("coefficient")); }),
+      counted("rolling_resistance", "rolling resistance by sag on walls, paper Eqs. 9-16 (sag u_rr, m)",
+              [](const EffectParameters& e) { return std::make_unique<RollingResistanceBySag>(e.number("sag")); }),
+#endif
+  };
+  return registry;
+}
+
+std::vector<std::string> effect_names() {
+  std::vector<std::string> names;
+  for (const auto& e : effect_registry()) names.push_back(e.name);
+  return names;
+}
+
+std::unique_ptr<Effect> make_effect(const std::string& name, const EffectParameters& parameters) {
+  for (const auto& e : effect_registry())
+    if (e.name == name) return e.make(parameters);
+  std::string valid;
+  for (const auto& n : effect_names()) valid += (valid.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown effect '" + name + "'; valid: " + valid);
+}
+
+long effect_construction_count(const std::string& name) {
+  std::lock_guard lock(counts_mutex);
+  const auto it = construction_counts().find(name);
+  return it == construction_counts().end() ? 0 : it->second;
+}
+
+}  // namespace talus::dem

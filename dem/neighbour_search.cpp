@@ -1,0 +1,163 @@
+// Cell-grid neighbour lists; see the header. Lists are built per thread and
+// joined in thread order, so they are identical for any thread count.
+#include "dem/neighbour_search.hpp"
+
+#include "dem/parallel.hpp"
+#include "dem/wall_contact_geometry.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace talus::dem {
+
+NeighbourSearch::NeighbourSearch(double skin) : skin_(skin) {}
+
+bool NeighbourSearch::needs_rebuild(const Particles& particles) const {
+  if (reference_positions_.size() != particles.size()) return true;
+  const double limit_squared = 0.25 * skin_ * skin_;
+  const std::size_t n = particles.size();
+  for (std::size_t i = 0; i < n; ++i)
+    if ((particles.position[i] - reference_positions_[i]).squaredNorm() > limit_squared) return true;
+  return false;
+}
+
+void NeighbourSearch::rebuild(const Particles& particles, const std::vector<Wall>& walls) {
+  reference_positions_ = particles.position;
+  rebuild_pairs(particles);
+  rebuild_wall_candidates(particles, walls);
+  ++rebuild_count_;
+}
+
+namespace {
+struct Grid {
+  Vector3 origin;
+  double cell_size;
+  std::array<std::int64_t, 3> dims;
+  std::int64_t cell(const Vector3& p, int axis) const {
+    const auto c = static_cast<std::int64_t>(std::floor((p[axis] - origin[axis]) / cell_size));
+    return std::clamp<std::int64_t>(c, 0, dims[static_cast<std::size_t>(axis)] - 1);
+  }
+  std::size_t flat(std::int64_t x, std::int64_t y, std::int64_t z) const {
+    return static_cast<std::size_t>((z * dims[1] + y) * dims[0] + x);
+  }
+};
+
+Grid make_grid(const Particles& particles, double skin) {
+  Vector3 low = particles.position.front(), high = low;
+  double radius_sum = 0.0;
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    low = low.cwiseMin(particles.position[i]);
+    high = high.cwiseMax(particles.position[i]);
+    radius_sum += particles.radius[i];
+  }
+  Grid grid{low, 2.0 * radius_sum / static_cast<double>(particles.size()) + skin, {1, 1, 1}};
+  const auto max_cells = static_cast<std::int64_t>(8 * particles.size() + 1024);
+  for (;;) {
+    for (int a = 0; a < 3; ++a)
+      grid.dims[static_cast<std::size_t>(a)] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor((high[a] - low[a]) / grid.cell_size)) + 1);
+    if (grid.dims[0] * grid.dims[1] * grid.dims[2] <= max_cells) break;
+    grid.cell_size *= 1.25;
+  }
+  return grid;
+}
+}  // namespace
+
+void NeighbourSearch::rebuild_pairs(const Particles& particles) {
+  pair_first_.clear();
+  pair_second_.clear();
+  const std::size_t n = particles.size();
+  if (n < 2) return;
+  const Grid grid = make_grid(particles, skin_);
+  const std::size_t cell_count = static_cast<std::size_t>(grid.dims[0] * grid.dims[1] * grid.dims[2]);
+  std::vector<std::size_t> ball_cell(n);
+  cell_start_.assign(cell_count + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vector3& p = particles.position[i];
+    ball_cell[i] = grid.flat(grid.cell(p, 0), grid.cell(p, 1), grid.cell(p, 2));
+    ++cell_start_[ball_cell[i] + 1];
+  }
+  for (std::size_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_balls_.assign(n, 0);
+  {
+    std::vector<std::int32_t> cursor(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) cell_balls_[static_cast<std::size_t>(cursor[ball_cell[i]]++)] = static_cast<std::int32_t>(i);
+  }
+  const int threads = thread_count_for(n);
+  std::vector<std::vector<std::int32_t>> firsts(static_cast<std::size_t>(threads)), seconds(static_cast<std::size_t>(threads));
+#pragma omp parallel num_threads(threads)
+  {
+    auto& first = firsts[static_cast<std::size_t>(omp_get_thread_num())];
+    auto& second = seconds[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vector3& p = particles.position[i];
+      const double ri = particles.radius[i];
+      const double reach = 2.0 * ri + skin_;  // partners are no larger than ball i
+      std::int64_t lo[3], hi[3];
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = grid.cell(p - Vector3::Constant(reach), a);
+        hi[a] = grid.cell(p + Vector3::Constant(reach), a);
+      }
+      for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+        for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+          for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
+            const std::size_t c = grid.flat(x, y, z);
+            for (std::int32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
+              const auto j = static_cast<std::size_t>(cell_balls_[static_cast<std::size_t>(k)]);
+              const double rj = particles.radius[j];
+              if (rj > ri || (rj == ri && j <= i)) continue;
+              const double cutoff = ri + rj + skin_;
+              if ((particles.position[j] - p).squaredNorm() >= cutoff * cutoff) continue;
+              first.push_back(static_cast<std::int32_t>(i));
+              second.push_back(static_cast<std::int32_t>(j));
+            }
+          }
+    }
+  }
+  for (int t = 0; t < threads; ++t) {
+    pair_first_.insert(pair_first_.end(), firsts[static_cast<std::size_t>(t)].begin(), firsts[static_cast<std::size_t>(t)].end());
+    pair_second_.insert(pair_second_.end(), seconds[static_cast<std::size_t>(t)].begin(), seconds[static_cast<std::size_t>(t)].end());
+  }
+}
+
+void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const std::vector<Wall>& walls) {
+  const std::size_t n = particles.size();
+  const int threads = thread_count_for(n);
+  std::vector<std::vector<WallCandidate>> per_thread(static_cast<std::size_t>(threads));
+  std::vector<std::int32_t> counts(n + 1, 0);
+#pragma omp parallel num_threads(threads)
+  {
+    auto& out = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+    std::vector<std::int32_t> triangles;
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vector3& p = particles.position[i];
+      const double reach = particles.radius[i] + skin_;
+      const std::size_t before = out.size();
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        const Wall& wall = walls[w];
+        if (!wall.active) continue;
+        if (wall.kind == Wall::Kind::plane) {
+          if ((p - wall.plane.point).dot(wall.plane.normal) < reach) out.push_back({static_cast<std::int32_t>(w), -1});
+          continue;
+        }
+        triangles.clear();
+        wall.mesh->index().query(p - Vector3::Constant(reach), p + Vector3::Constant(reach), triangles);
+        std::sort(triangles.begin(), triangles.end());
+        triangles.erase(std::unique(triangles.begin(), triangles.end()), triangles.end());
+        for (const std::int32_t t : triangles)
+          if (distance_to_triangle(*wall.mesh, t, p) < reach) out.push_back({static_cast<std::int32_t>(w), t});
+      }
+      counts[i + 1] = static_cast<std::int32_t>(out.size() - before);
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) counts[i + 1] += counts[i];
+  wall_offsets_ = std::move(counts);
+  wall_candidates_.clear();
+  wall_candidates_.reserve(static_cast<std::size_t>(wall_offsets_[n]));
+  for (const auto& chunk : per_thread) wall_candidates_.insert(wall_candidates_.end(), chunk.begin(), chunk.end());
+}
+
+}  // namespace talus::dem

@@ -1,0 +1,56 @@
+// Neighbour search with a Verlet skin: a cell grid finds every ball pair and
+// every wall triangle within (sum of radii + skin); the lists stay valid until
+// some ball has moved more than half the skin, so they are rebuilt rarely.
+// Polydisperse assemblies (r_max/r_min up to 10) stay linear in cost: each
+// pair is found from its larger ball, which searches only as far as its own
+// diameter plus the skin.
+#pragma once
+
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace talus::dem {
+
+struct WallCandidate {
+  std::int32_t wall = -1;
+  std::int32_t triangle = -1;  // -1 for a plane
+};
+
+class NeighbourSearch {
+ public:
+  explicit NeighbourSearch(double skin = 0.1);
+
+  double skin() const { return skin_; }
+  void set_skin(double skin) { skin_ = skin; }
+
+  // Recomputes pairs and wall candidates for the current positions.
+  void rebuild(const Particles& particles, const std::vector<Wall>& walls);
+  // True when some ball moved more than half the skin since the last rebuild.
+  bool needs_rebuild(const Particles& particles) const;
+
+  std::size_t pair_count() const { return pair_first_.size(); }
+  const std::vector<std::int32_t>& pair_first() const { return pair_first_; }
+  const std::vector<std::int32_t>& pair_second() const { return pair_second_; }
+  std::span<const WallCandidate> wall_candidates(std::size_t ball) const {
+    return {wall_candidates_.data() + wall_offsets_[ball], wall_candidates_.data() + wall_offsets_[ball + 1]};
+  }
+  std::uint64_t rebuild_count() const { return rebuild_count_; }
+
+ private:
+  void rebuild_pairs(const Particles& particles);
+  void rebuild_wall_candidates(const Particles& particles, const std::vector<Wall>& walls);
+
+  double skin_;
+  std::vector<Vector3> reference_positions_;
+  std::vector<std::int32_t> pair_first_, pair_second_;
+  std::vector<std::int32_t> wall_offsets_;
+  std::vector<WallCandidate> wall_candidates_;
+  std::vector<std::int32_t> cell_start_, cell_balls_;
+  std::uint64_t rebuild_count_ = 0;
+};
+
+}  // namespace talus::dem

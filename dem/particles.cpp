@@ -1,0 +1,69 @@
+// Ball construction and reordering for the structure-of-arrays state.
+#include "dem/particles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace talus::dem {
+
+double sphere_mass(double radius, double density) {
+  return density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+}
+
+std::size_t Particles::add(const BallDefinition& ball) {
+  if (!(ball.radius > 0.0) || !std::isfinite(ball.radius)) {
+    throw std::invalid_argument("ball radius must be a positive finite number");
+  }
+  if (!(ball.density > 0.0) || !std::isfinite(ball.density)) {
+    throw std::invalid_argument("ball density must be a positive finite number");
+  }
+  const double m = sphere_mass(ball.radius, ball.density);
+  id.push_back(next_id_++);
+  position.push_back(ball.position);
+  velocity.push_back(ball.velocity);
+  spin.push_back(ball.spin);
+  force.push_back(Vector3::Zero());
+  torque.push_back(Vector3::Zero());
+  radius.push_back(ball.radius);
+  mass.push_back(m);
+  inverse_mass.push_back(1.0 / m);
+  inverse_inertia.push_back(1.0 / (0.4 * m * ball.radius * ball.radius));
+  material.push_back(ball.material);
+  return id.size() - 1;
+}
+
+namespace {
+template <class Column>
+void permute_column(Column& column, const std::vector<std::int32_t>& kept) {
+  Column result;
+  result.reserve(kept.size());
+  for (const std::int32_t old_index : kept) result.push_back(column[static_cast<std::size_t>(old_index)]);
+  column.swap(result);
+}
+}  // namespace
+
+void Particles::permute(const std::vector<std::int32_t>& kept_old_indices) {
+  permute_column(id, kept_old_indices);
+  permute_column(position, kept_old_indices);
+  permute_column(velocity, kept_old_indices);
+  permute_column(spin, kept_old_indices);
+  permute_column(force, kept_old_indices);
+  permute_column(torque, kept_old_indices);
+  permute_column(radius, kept_old_indices);
+  permute_column(mass, kept_old_indices);
+  permute_column(inverse_mass, kept_old_indices);
+  permute_column(inverse_inertia, kept_old_indices);
+  permute_column(material, kept_old_indices);
+}
+
+double Particles::max_radius() const {
+  return radius.empty() ? 0.0 : *std::max_element(radius.begin(), radius.end());
+}
+
+double Particles::min_radius() const {
+  return radius.empty() ? 0.0 : *std::min_element(radius.begin(), radius.end());
+}
+
+}  // namespace talus::dem

@@ -1,0 +1,216 @@
+// The time step of the engine (velocity Verlet, as LIGGGHTS' nve/sphere):
+//   v += dt/2 F/m, omega += dt/2 T/I, x += dt v;  forces at the new positions;
+//   v += dt/2 F/m, omega += dt/2 T/I;  whole-step effects after integration.
+// With constant force this reproduces the free-fall parabola exactly.
+#include "dem/simulation.hpp"
+
+#include "dem/parallel.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace talus::dem {
+
+double EnergyReport::total() const {
+  double sum = kinetic_translation + kinetic_rotation + potential + elastic + removed;
+  for (const auto& [name, joules] : dissipated) sum += joules;
+  return sum;
+}
+
+Simulation::Simulation(Particles particles, std::vector<Wall> walls, const ContactSetup& contact_setup,
+                       std::vector<std::unique_ptr<Effect>> effects, const SimulationSettings& settings)
+    : particles_(std::move(particles)),
+      walls_(std::move(walls)),
+      contacts_(make_contact_model(contact_setup)),
+      effects_(std::move(effects)),
+      settings_(settings),
+      search_(settings.skin) {
+  if (settings_.threads > 0) omp_set_num_threads(settings_.threads);
+  if (!(settings_.skin > 0.0)) throw std::invalid_argument("neighbour skin must be > 0 m");
+  for (const auto& effect : effects_) {
+    effect->check(particles_);
+    if (effect->hooks() & hook_body_force) body_force_effects_.push_back(effect.get());
+    if (effect->hooks() & hook_force_modifier) force_modifier_effects_.push_back(effect.get());
+    if (effect->hooks() & hook_after_integration) after_integration_effects_.push_back(effect.get());
+  }
+  critical_dt_ = contacts_->critical_time_step(particles_);
+  if (settings_.time_step > 0.0) {
+    if (settings_.time_step > critical_dt_) {
+      std::ostringstream message;
+      message << "time step " << settings_.time_step << " s exceeds the stable limit " << critical_dt_
+              << " s (min sqrt(m/k) over balls and contact types)";
+      throw std::invalid_argument(message.str());
+    }
+    dt_ = settings_.time_step;
+  } else {
+    if (!(settings_.safety_factor > 0.0 && settings_.safety_factor <= 1.0))
+      throw std::invalid_argument("time-step safety factor must be in (0, 1]");
+    if (!std::isfinite(critical_dt_)) throw std::invalid_argument("no balls: give an explicit time step");
+    dt_ = settings_.safety_factor * critical_dt_;
+  }
+  rebuild();
+  compute_forces(0.0, true);  // forces at t = 0; dt = 0 leaves the springs' history untouched
+}
+
+std::vector<std::string> Simulation::effect_names() const {
+  std::vector<std::string> names;
+  for (const auto& effect : effects_) names.push_back(effect->name());
+  return names;
+}
+
+void Simulation::compute_forces(double dt, bool measure_energy) {
+  const std::size_t n = particles_.size();
+#pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    particles_.force[i].setZero();
+    particles_.torque[i].setZero();
+  }
+  tally_ = ContactStepTally{};
+  contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_);
+  contact_dissipation_.normal_damping += tally_.dissipation.normal_damping;
+  contact_dissipation_.shear_damping += tally_.dissipation.shear_damping;
+  contact_dissipation_.slip += tally_.dissipation.slip;
+  contact_dissipation_.rolling_slip += tally_.dissipation.rolling_slip;
+  if (measure_energy) last_elastic_ = tally_.elastic_energy;
+  for (Effect* effect : body_force_effects_) effect->add_body_forces(particles_);
+  for (Effect* effect : force_modifier_effects_) effect->modify_forces(particles_, dt);
+}
+
+void Simulation::first_half_step() {
+  const std::size_t n = particles_.size();
+  const double half = 0.5 * dt_;
+  bool outside = false;
+  const bool has_domain = settings_.domain.has_value();
+  const Box domain = has_domain ? *settings_.domain : Box{};
+#pragma omp parallel for schedule(static) reduction(|| : outside) num_threads(thread_count_for(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    particles_.velocity[i] += half * particles_.inverse_mass[i] * particles_.force[i];
+    particles_.spin[i] += half * particles_.inverse_inertia[i] * particles_.torque[i];
+    particles_.position[i] += dt_ * particles_.velocity[i];
+    if (has_domain && !domain.contains(particles_.position[i])) outside = true;
+  }
+  if (outside) rebuild_requested_ = true;
+}
+
+void Simulation::second_half_step() {
+  const std::size_t n = particles_.size();
+  const double half = 0.5 * dt_;
+  bool finite = true;
+#pragma omp parallel for schedule(static) reduction(&& : finite) num_threads(thread_count_for(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    particles_.velocity[i] += half * particles_.inverse_mass[i] * particles_.force[i];
+    particles_.spin[i] += half * particles_.inverse_inertia[i] * particles_.torque[i];
+    finite = finite && particles_.velocity[i].allFinite() && particles_.spin[i].allFinite() && particles_.position[i].allFinite();
+  }
+  if (!finite) report_non_finite();
+}
+
+void Simulation::report_non_finite() const {
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (particles_.velocity[i].allFinite() && particles_.spin[i].allFinite() && particles_.position[i].allFinite() &&
+        particles_.force[i].allFinite())
+      continue;
+    std::ostringstream message;
+    message << "non-finite state of ball " << particles_.id[i] << " at position (" << particles_.position[i].x() << ", "
+            << particles_.position[i].y() << ", " << particles_.position[i].z() << ") m, velocity ("
+            << particles_.velocity[i].x() << ", " << particles_.velocity[i].y() << ", " << particles_.velocity[i].z()
+            << ") m/s, at t = " << time_ << " s (step " << steps_ << "); the run is stopped";
+    throw NumericalError(message.str());
+  }
+  throw NumericalError("non-finite state at t = " + std::to_string(time_) + " s");
+}
+
+void Simulation::step(bool measure_energy) {
+  first_half_step();
+  time_ += dt_;
+  remove_walls_due();
+  if (rebuild_requested_ || !pending_removals_.empty() || search_.needs_rebuild(particles_)) rebuild();
+  compute_forces(dt_, measure_energy);
+  second_half_step();
+  for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, dt_);
+  ++steps_;
+}
+
+void Simulation::run_steps(std::uint64_t steps) {
+  for (std::uint64_t s = 0; s < steps; ++s) step(false);
+}
+
+void Simulation::remove_walls_due() {
+  for (std::size_t w = 0; w < walls_.size(); ++w)
+    if (walls_[w].active && time_ >= walls_[w].removal_time) remove_wall(w);
+}
+
+void Simulation::remove_wall(std::size_t wall) {
+  if (wall >= walls_.size() || !walls_[wall].active) return;
+  walls_[wall].active = false;
+  contacts_->forget_wall(static_cast<std::int32_t>(wall));
+  rebuild_requested_ = true;
+}
+
+void Simulation::remove_balls(const std::vector<std::int64_t>& ids, const std::string& reason) {
+  pending_removals_.insert(pending_removals_.end(), ids.begin(), ids.end());
+  pending_reason_ = reason;
+}
+
+namespace {
+double mechanical_energy(const Particles& p, const std::vector<std::unique_ptr<Effect>>& effects) {
+  double energy = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    energy += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() + 0.5 / p.inverse_inertia[i] * p.spin[i].squaredNorm();
+  for (const auto& effect : effects) energy += effect->potential_energy(p);
+  return energy;
+}
+}  // namespace
+
+void Simulation::rebuild() {
+  std::vector<std::int32_t> kept;
+  kept.reserve(particles_.size());
+  const std::size_t before = removed_.size();
+  std::sort(pending_removals_.begin(), pending_removals_.end());
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const bool outside = settings_.domain && !settings_.domain->contains(particles_.position[i]);
+    const bool requested = std::binary_search(pending_removals_.begin(), pending_removals_.end(), particles_.id[i]);
+    if (!outside && !requested) {
+      kept.push_back(static_cast<std::int32_t>(i));
+      continue;
+    }
+    removed_.push_back({particles_.id[i], time_, particles_.position[i], particles_.velocity[i], particles_.radius[i],
+                        particles_.mass[i], outside ? "left the domain" : pending_reason_});
+  }
+  pending_removals_.clear();
+  if (removed_.size() != before) {
+    const double energy_before = mechanical_energy(particles_, effects_);
+    contacts_->on_permute(kept);
+    for (const auto& effect : effects_) effect->on_permute(kept);
+    particles_.permute(kept);
+    removed_energy_ += energy_before - mechanical_energy(particles_, effects_);
+  }
+  search_.rebuild(particles_, walls_);
+  contacts_->on_rebuild(particles_, search_);
+  rebuild_requested_ = false;
+}
+
+EnergyReport Simulation::energy() const {
+  EnergyReport report;
+  report.time = time_;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    report.kinetic_translation += 0.5 * particles_.mass[i] * particles_.velocity[i].squaredNorm();
+    report.kinetic_rotation += 0.5 / particles_.inverse_inertia[i] * particles_.spin[i].squaredNorm();
+  }
+  for (const auto& effect : effects_) {
+    report.potential += effect->potential_energy(particles_);
+    if (effect->hooks() != hook_body_force) report.dissipated[effect->name()] = effect->dissipated_energy();
+  }
+  report.elastic = last_elastic_;
+  report.dissipated["normal_damping"] = contact_dissipation_.normal_damping;
+  report.dissipated["shear_damping"] = contact_dissipation_.shear_damping;
+  report.dissipated["slip"] = contact_dissipation_.slip;
+  report.dissipated["rolling_slip"] = contact_dissipation_.rolling_slip;
+  report.removed = removed_energy_;
+  return report;
+}
+
+}  // namespace talus::dem

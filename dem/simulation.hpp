@@ -1,0 +1,112 @@
+// The run-out engine: balls, walls, one contact model and the list of
+// whole-step effects, advanced by velocity Verlet (symplectic; exact for
+// free fall, no damping in free flight, paper 2.1). Owns the neighbour
+// search, the removal of balls that leave the domain, wall removal at the
+// release time, the NaN guard and the energy ledger.
+#pragma once
+
+#include "dem/contact_model.hpp"
+#include "dem/effects.hpp"
+#include "dem/neighbour_search.hpp"
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace talus::dem {
+
+// Non-finite numbers met in the state; the message names ball, position and time.
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Box {
+  Vector3 low, high;  // m
+  bool contains(const Vector3& p) const { return (p.array() >= low.array()).all() && (p.array() <= high.array()).all(); }
+};
+
+struct SimulationSettings {
+  double time_step = 0.0;     // s; 0: safety_factor x critical step
+  double safety_factor = 0.2; // fraction of the critical step
+  double skin = 0.1;          // m, Verlet skin of the neighbour lists
+  std::optional<Box> domain;  // balls leaving it are removed and recorded
+  int threads = 0;            // 0: OpenMP's default
+};
+
+struct RemovedBall {
+  std::int64_t id;
+  double time;                // s
+  Vector3 position, velocity; // m, m/s
+  double radius, mass;        // m, kg
+  std::string reason;
+};
+
+struct EnergyReport {
+  double time = 0;
+  double kinetic_translation = 0, kinetic_rotation = 0, potential = 0, elastic = 0;  // J
+  std::map<std::string, double> dissipated;  // J, cumulative, by mechanism
+  double removed = 0;                        // J carried away by removed balls (kinetic + potential)
+  double total() const;                      // everything above: conserved up to integration error
+};
+
+class Simulation {
+ public:
+  Simulation(Particles particles, std::vector<Wall> walls, const ContactSetup& contact_setup,
+             std::vector<std::unique_ptr<Effect>> effects, const SimulationSettings& settings);
+
+  // One step; with measure_energy the springs' stored energy is tallied too.
+  void step(bool measure_energy = false);
+  void run_steps(std::uint64_t steps);
+
+  double time() const { return time_; }
+  double time_step() const { return dt_; }
+  double critical_time_step() const { return critical_dt_; }
+  std::uint64_t step_count() const { return steps_; }
+  const Particles& particles() const { return particles_; }
+  Particles& particles() { return particles_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const std::vector<RemovedBall>& removed_balls() const { return removed_; }
+  const ContactModel& contact_model() const { return *contacts_; }
+  std::vector<std::string> effect_names() const;
+  const NeighbourSearch& neighbour_search() const { return search_; }
+  std::vector<int> contact_counts() const { return contacts_->contact_counts(particles_, search_); }
+  const ContactStepTally& last_step_tally() const { return tally_; }
+
+  // Energy now; elastic energy is that of the last step run with measure_energy.
+  EnergyReport energy() const;
+  // Removes the balls with these ids at the next step (recorded with the reason).
+  void remove_balls(const std::vector<std::int64_t>& ids, const std::string& reason);
+  void remove_wall(std::size_t wall);
+
+ private:
+  void compute_forces(double dt, bool measure_energy);
+  void first_half_step();
+  void second_half_step();
+  void rebuild();
+  void remove_walls_due();
+  [[noreturn]] void report_non_finite() const;
+
+  Particles particles_;
+  std::vector<Wall> walls_;
+  std::unique_ptr<ContactModel> contacts_;
+  std::vector<std::unique_ptr<Effect>> effects_;
+  std::vector<Effect*> body_force_effects_, force_modifier_effects_, after_integration_effects_;
+  SimulationSettings settings_;
+  NeighbourSearch search_;
+  double critical_dt_ = 0, dt_ = 0, time_ = 0;
+  std::uint64_t steps_ = 0;
+  bool rebuild_requested_ = false;
+  std::vector<std::int64_t> pending_removals_;
+  std::string pending_reason_;
+  std::vector<RemovedBall> removed_;
+  double removed_energy_ = 0;
+  ContactStepTally tally_;
+  DissipationTally contact_dissipation_;
+  double last_elastic_ = 0;
+};
+
+}  // namespace talus::dem

@@ -1,0 +1,224 @@
+// The typed scene configuration the rest of Talus works with, and the entry
+// points that read it from a TOML file plus --set overrides. Everything in
+// SceneConfig has been validated against pipeline/config_schema.cpp and has
+// its defaults filled in; std::optional marks keys (and tables) that may be
+// absent. Deliberately free of toml++: the parser stays inside .cpp files.
+// Units SI throughout.
+#pragma once
+
+#include "pipeline/errors.hpp"
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace talus::pipeline {
+
+using Float3 = std::array<double, 3>;
+
+struct SceneInfo {
+  std::string name;
+  std::optional<std::string> description;
+};
+
+struct TimeConfig {
+  double duration = 0.0;             // s
+  std::optional<double> dt;          // s; absent: safety_factor × critical step
+  double safety_factor = 0.2;        // fraction of the critical step
+};
+
+struct OutputConfig {
+  std::filesystem::path directory;   // run directory (relative to the working directory unless absolute)
+  double trajectory_interval = 0.0;  // s, 0 = off
+  double energy_interval = 0.01;     // s, 0 = off
+  double snapshot_interval = 1.0;    // s, 0 = off
+};
+
+struct DomainConfig {
+  Float3 min{};  // m
+  Float3 max{};  // m
+};
+
+struct NeighbourConfig {
+  double skin = 0.1;  // m, absolute
+};
+
+struct MaterialConfig {
+  std::string name;
+  double density = 0.0;                   // kg/m³
+  std::optional<double> normal_stiffness; // N/m, overrides contact.ball_ball (linear law)
+  std::optional<double> shear_stiffness;  // N/m
+  std::optional<double> youngs_modulus;   // Pa, overrides contact.ball_ball (Hertz law)
+  std::optional<double> poisson_ratio;
+};
+
+enum class NormalLaw { Linear, Hertz };
+enum class TangentialLaw { CoulombSpring, Mindlin, None };
+
+struct ContactParameters {
+  std::optional<double> normal_stiffness;  // N/m; ball_ball: of one ball, ball_wall: of the contact
+  std::optional<double> shear_stiffness;   // N/m
+  double friction = 0.5;                   // Coulomb μ
+  std::optional<double> youngs_modulus;    // Pa; ball_wall: the walls'
+  std::optional<double> poisson_ratio;
+};
+
+struct ContactConfig {
+  NormalLaw normal = NormalLaw::Linear;
+  TangentialLaw tangential = TangentialLaw::CoulombSpring;
+  ContactParameters ball_ball;
+  ContactParameters ball_wall;
+};
+
+struct GravityConfig {
+  Float3 acceleration{0.0, 0.0, -9.81};  // m/s²
+};
+
+// Exactly one of normal_ratio and restitution is set.
+struct ViscousDampingParameters {
+  std::optional<double> normal_ratio;  // β_n, fraction of critical damping
+  std::optional<double> restitution;   // e of a normal impact
+  double shear_ratio = 0.0;            // β_s
+};
+
+enum class ViscousNormalMode { Full, NoTension };
+
+struct ViscousDampingConfig {
+  std::optional<ViscousDampingParameters> ball_ball;  // absent: no ball–ball damping
+  std::optional<ViscousDampingParameters> ball_wall;
+  ViscousNormalMode normal_mode = ViscousNormalMode::Full;
+  bool shear_damping_during_slip = true;
+};
+
+struct LocalDampingConfig {
+  double coefficient = 0.7;  // α
+};
+
+enum class RollingResistanceLaw { Sag, RollingSpring };
+
+struct RollingResistanceConfig {
+  RollingResistanceLaw law = RollingResistanceLaw::Sag;
+  std::optional<double> sag;          // m, set for law Sag
+  std::optional<double> coefficient;  // μ_r, set for law RollingSpring
+};
+
+// An effect is on exactly when its member is set.
+struct EffectsConfig {
+  std::optional<GravityConfig> gravity;
+  std::optional<ViscousDampingConfig> viscous_damping;
+  std::optional<LocalDampingConfig> local_damping;
+  std::optional<RollingResistanceConfig> rolling_resistance;
+};
+
+struct BallConfig {
+  Float3 position{};           // m
+  Float3 velocity{};           // m/s
+  Float3 spin{};               // rad/s
+  double radius = 0.0;         // m
+  std::string material;        // a name in SceneConfig::materials
+  std::size_t material_index = 0;  // its index there
+};
+
+enum class WallType { Plane, Mesh };
+
+struct WallConfig {
+  WallType type = WallType::Plane;
+  std::string name;
+  std::optional<Float3> point;                // m, plane only
+  std::optional<Float3> normal;               // unit vector, plane only
+  std::optional<std::filesystem::path> file;  // absolute, mesh only
+  std::optional<double> removal_time;         // s; absent: never removed
+};
+
+struct TerrainConfig {
+  std::filesystem::path dtm;                          // absolute
+  std::optional<std::filesystem::path> detachment;    // absolute
+  std::optional<std::filesystem::path> release_area;  // absolute
+};
+
+struct WaterConfig {
+  double level = 0.0;  // m
+};
+
+struct ReleaseConfig {
+  double r_min = 0.0;  // m
+  double r_max = 0.0;  // m
+  std::int64_t ball_count = 0;
+  std::string material;
+  std::size_t material_index = 0;
+  std::uint64_t seed = 1;
+};
+
+struct SceneConfig {
+  std::filesystem::path source_file;  // the config file as given
+  std::string resolved_toml;          // the scene with defaults filled in: resolved_config.toml
+  std::vector<std::string> warnings;  // "FILE:LINE:COLUMN: warning: ..." lines
+  // Where each value came from, by dotted key ("time.dt", "ball[2].radius"):
+  // "FILE:LINE:COLUMN" or "--set KEY=VALUE". Defaults have no entry.
+  std::map<std::string, std::string, std::less<>> locations;
+
+  SceneInfo scene;
+  TimeConfig time;
+  OutputConfig output;
+  std::optional<DomainConfig> domain;
+  NeighbourConfig neighbour;
+  std::vector<MaterialConfig> materials;
+  ContactConfig contact;
+  EffectsConfig effects;
+  std::vector<BallConfig> balls;
+  std::vector<WallConfig> walls;
+  std::optional<TerrainConfig> terrain;
+  std::optional<WaterConfig> water;
+  std::optional<ReleaseConfig> release;
+};
+
+// One problem found in a config: location is "FILE:LINE:COLUMN", "FILE" or
+// "--set KEY=VALUE". ConfigError lists them in file order, overrides last.
+struct ConfigDiagnostic {
+  std::string location;
+  std::string message;
+  std::size_t line = 0;    // 1-based; 0 when the location has no position
+  std::size_t column = 0;  // 1-based; 0 when the location has no position
+  std::string text() const { return location + ": error: " + message; }
+};
+
+// All the problems of one config at once; what() is their text, one a line.
+class ConfigError : public InputError {
+ public:
+  explicit ConfigError(std::vector<ConfigDiagnostic> diagnostics);
+  const std::vector<ConfigDiagnostic>& diagnostics() const { return diagnostics_; }
+
+ private:
+  std::vector<ConfigDiagnostic> diagnostics_;
+};
+
+// Reads, overrides (each "KEY=VALUE", see configs/README.md), validates and
+// converts a scene file. Throws ConfigError listing every problem, or
+// InputError when the file cannot be read.
+SceneConfig load_scene_config(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+// The same for a scene given as text; source_name stands for the file in
+// messages and its folder is the base of relative input paths.
+SceneConfig parse_scene_config(std::string_view text, const std::filesystem::path& source_name,
+                               const std::vector<std::string>& overrides = {});
+
+// The stable-step cross-check, called once the critical step is known: when
+// time.dt is not below critical_dt (s), the message "LOCATION: time.dt = ...
+// must be below the stable limit ... s ..." (LOCATION as in `locations`).
+std::optional<std::string> validate_time_step(const SceneConfig& config, double critical_dt);
+
+// The step to integrate with: time.dt, or safety_factor × critical_dt (s).
+double effective_time_step(const SceneConfig& config, double critical_dt);
+
+// One line for `talus validate`: counts of balls, walls and materials, laws, effects.
+std::string summarize(const SceneConfig& config);
+
+// The key-by-key reference (configs/README.md).
+std::string config_reference_markdown();
+
+}  // namespace talus::pipeline

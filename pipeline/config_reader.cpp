@@ -1,0 +1,174 @@
+// Converts the validated, defaults-filled document into SceneConfig, and
+// records where each value came from (for messages raised later, such as the
+// stable-step check). Only runs on documents without errors, so every lookup
+// here may assume the schema's types.
+#include "pipeline/config_document.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace talus::pipeline::detail {
+namespace {
+
+double number(const toml::table& table, std::string_view key) { return table[key].value<double>().value(); }
+std::optional<double> optional_number(const toml::table& table, std::string_view key) { return table[key].value<double>(); }
+std::string text(const toml::table& table, std::string_view key) { return table[key].value<std::string>().value(); }
+std::optional<std::string> optional_text(const toml::table& table, std::string_view key) {
+  return table[key].value<std::string>();
+}
+
+Float3 float3(const toml::table& table, std::string_view key) {
+  const toml::array& array = *table[key].as_array();
+  return {array[0].value<double>().value(), array[1].value<double>().value(), array[2].value<double>().value()};
+}
+
+std::optional<Float3> optional_float3(const toml::table& table, std::string_view key) {
+  if (!table.contains(key)) return std::nullopt;
+  return float3(table, key);
+}
+
+const toml::table* optional_table(const toml::table& table, std::string_view key) { return table[key].as_table(); }
+const toml::table& required_table(const toml::table& table, std::string_view key) { return *table[key].as_table(); }
+
+std::vector<const toml::table*> entries(const toml::table& root, std::string_view key) {
+  std::vector<const toml::table*> result;
+  if (const auto* array = root[key].as_array()) {
+    for (const auto& entry : *array) result.push_back(entry.as_table());
+  }
+  return result;
+}
+
+ContactParameters read_contact_parameters(const toml::table& table) {
+  return {optional_number(table, "normal_stiffness"), optional_number(table, "shear_stiffness"),
+          number(table, "friction"), optional_number(table, "youngs_modulus"), optional_number(table, "poisson_ratio")};
+}
+
+ContactConfig read_contact(const toml::table& table) {
+  ContactConfig contact;
+  contact.normal = text(table, "normal") == "hertz" ? NormalLaw::Hertz : NormalLaw::Linear;
+  const std::string tangential = text(table, "tangential");
+  contact.tangential = tangential == "mindlin" ? TangentialLaw::Mindlin
+                       : tangential == "none"  ? TangentialLaw::None
+                                               : TangentialLaw::CoulombSpring;
+  contact.ball_ball = read_contact_parameters(required_table(table, "ball_ball"));
+  contact.ball_wall = read_contact_parameters(required_table(table, "ball_wall"));
+  return contact;
+}
+
+std::optional<ViscousDampingParameters> read_viscous_parameters(const toml::table* table) {
+  if (!table) return std::nullopt;
+  return ViscousDampingParameters{optional_number(*table, "normal_ratio"), optional_number(*table, "restitution"),
+                                  number(*table, "shear_ratio")};
+}
+
+EffectsConfig read_effects(const toml::table& table) {
+  EffectsConfig effects;
+  if (const auto* gravity = optional_table(table, "gravity")) effects.gravity = GravityConfig{float3(*gravity, "acceleration")};
+  if (const auto* viscous = optional_table(table, "viscous_damping")) {
+    effects.viscous_damping = ViscousDampingConfig{
+        read_viscous_parameters(optional_table(*viscous, "ball_ball")),
+        read_viscous_parameters(optional_table(*viscous, "ball_wall")),
+        text(*viscous, "normal_mode") == "no_tension" ? ViscousNormalMode::NoTension : ViscousNormalMode::Full,
+        viscous->at("shear_damping_during_slip").value<bool>().value()};
+  }
+  if (const auto* local = optional_table(table, "local_damping")) {
+    effects.local_damping = LocalDampingConfig{number(*local, "coefficient")};
+  }
+  if (const auto* rolling = optional_table(table, "rolling_resistance")) {
+    effects.rolling_resistance = RollingResistanceConfig{
+        text(*rolling, "law") == "rolling_spring" ? RollingResistanceLaw::RollingSpring : RollingResistanceLaw::Sag,
+        optional_number(*rolling, "sag"), optional_number(*rolling, "coefficient")};
+  }
+  return effects;
+}
+
+std::size_t material_index(const std::vector<MaterialConfig>& materials, const std::string& name) {
+  const auto found = std::find_if(materials.begin(), materials.end(), [&](const auto& material) { return material.name == name; });
+  return static_cast<std::size_t>(found - materials.begin());
+}
+
+WallConfig read_wall(const toml::table& table) {
+  WallConfig wall;
+  wall.type = text(table, "type") == "mesh" ? WallType::Mesh : WallType::Plane;
+  wall.name = text(table, "name");
+  wall.point = optional_float3(table, "point");
+  wall.normal = optional_float3(table, "normal");
+  if (wall.normal) {
+    auto& normal = *wall.normal;
+    const double length = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+    for (double& component : normal) component /= length;
+  }
+  if (const auto file = optional_text(table, "file")) wall.file = *file;
+  wall.removal_time = optional_number(table, "removal_time");
+  return wall;
+}
+
+void read_scene_content(const toml::table& root, SceneConfig& config) {
+  for (const auto* entry : entries(root, "ball")) {
+    BallConfig ball{float3(*entry, "position"), float3(*entry, "velocity"), float3(*entry, "spin"),
+                    number(*entry, "radius"), text(*entry, "material"), 0};
+    ball.material_index = material_index(config.materials, ball.material);
+    config.balls.push_back(std::move(ball));
+  }
+  for (const auto* entry : entries(root, "wall")) config.walls.push_back(read_wall(*entry));
+  if (const auto* terrain = optional_table(root, "terrain")) {
+    TerrainConfig result{text(*terrain, "dtm"), std::nullopt, std::nullopt};
+    if (auto path = optional_text(*terrain, "detachment")) result.detachment = *path;
+    if (auto path = optional_text(*terrain, "release_area")) result.release_area = *path;
+    config.terrain = std::move(result);
+  }
+  if (const auto* water = optional_table(root, "water")) config.water = WaterConfig{number(*water, "level")};
+  if (const auto* release = optional_table(root, "release")) {
+    ReleaseConfig result{number(*release, "r_min"), number(*release, "r_max"),
+                         release->at("ball_count").value<std::int64_t>().value(), text(*release, "material"), 0,
+                         static_cast<std::uint64_t>(release->at("seed").value<std::int64_t>().value())};
+    result.material_index = material_index(config.materials, result.material);
+    config.release = std::move(result);
+  }
+}
+
+void collect(const toml::node& node, const std::string& path, std::string_view file_name,
+             std::map<std::string, std::string, std::less<>>& locations) {
+  if (const auto* table = node.as_table()) {
+    for (auto&& [key, child] : *table) collect(child, join_path(path, key.str()), file_name, locations);
+  } else if (const auto* array = node.as_array(); array && array->is_array_of_tables()) {
+    for (std::size_t index = 0; index < array->size(); ++index) {
+      collect((*array)[index], index_path(path, index), file_name, locations);
+    }
+  } else if (node.source().begin.line > 0) {
+    locations[path] = location_text(node.source(), file_name);
+  }
+}
+
+}  // namespace
+
+SceneConfig read_scene_config(const toml::table& root) {
+  SceneConfig config;
+  const auto& scene = required_table(root, "scene");
+  config.scene = {text(scene, "name"), optional_text(scene, "description")};
+  const auto& time = required_table(root, "time");
+  config.time = {number(time, "duration"), optional_number(time, "dt"), number(time, "safety_factor")};
+  const auto& output = required_table(root, "output");
+  config.output = {text(output, "directory"), number(output, "trajectory_interval"), number(output, "energy_interval"),
+                   number(output, "snapshot_interval")};
+  if (const auto* domain = optional_table(root, "domain")) config.domain = DomainConfig{float3(*domain, "min"), float3(*domain, "max")};
+  config.neighbour = {number(required_table(root, "neighbour"), "skin")};
+  for (const auto* entry : entries(root, "material")) {
+    config.materials.push_back({text(*entry, "name"), number(*entry, "density"), optional_number(*entry, "normal_stiffness"),
+                                optional_number(*entry, "shear_stiffness"), optional_number(*entry, "youngs_modulus"),
+                                optional_number(*entry, "poisson_ratio")});
+  }
+  config.contact = read_contact(required_table(root, "contact"));
+  config.effects = read_effects(required_table(root, "effects"));
+  read_scene_content(root, config);
+  return config;
+}
+
+void collect_locations(const toml::table& root, std::string_view file_name,
+                       std::map<std::string, std::string, std::less<>>& locations) {
+  collect(root, "", file_name, locations);
+}
+
+}  // namespace talus::pipeline::detail

@@ -1,0 +1,239 @@
+// The content of the Talus scene schema: which tables and keys a scene file
+// has, with types, defaults, units, ranges and documentation. Editing this
+// file changes validation, the resolved config and configs/README.md at once
+// (regenerate the latter with `talus validate --print-schema-markdown`).
+#include "pipeline/config_schema.hpp"
+
+#include <utility>
+
+// The tables below use designated initializers and leave out members whose
+// defaults are meant; GCC would warn about each left-out member.
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+
+namespace talus::pipeline::schema {
+namespace {
+
+using enum ValueType;
+using Float3Value = std::array<double, 3>;
+
+std::vector<KeySpec> contact_parameter_keys(bool ball_wall) {
+  const std::string side = ball_wall ? "the ball–wall contact" : "ONE ball";
+  return {
+      {.name = "normal_stiffness", .type = Float, .unit = "N/m", .minimum = above(0),
+       .doc = ball_wall ? "Linear law: normal stiffness of the ball–wall contact itself."
+                        : "Linear law: normal stiffness of ONE ball; a ball–ball contact is two "
+                          "balls in series, k = k1·k2/(k1+k2)."},
+      {.name = "shear_stiffness", .type = Float, .unit = "N/m", .minimum = above(0),
+       .doc = "Linear law with coulomb_spring: shear stiffness of " + side +
+              (ball_wall ? "." : " (in series like normal_stiffness).")},
+      {.name = "friction", .type = Float, .default_value = 0.5, .minimum = at_least(0),
+       .doc = "Coulomb friction coefficient μ of the " +
+              std::string(ball_wall ? "ball–wall" : "ball–ball") + " contact."},
+      {.name = "youngs_modulus", .type = Float, .unit = "Pa", .minimum = above(0),
+       .doc = ball_wall ? "Hertz law: Young's modulus of the walls."
+                        : "Hertz law: Young's modulus of the balls (a [[material]] may override it)."},
+      {.name = "poisson_ratio", .type = Float, .minimum = at_least(0), .maximum = below(0.5),
+       .doc = ball_wall ? "Hertz law: Poisson's ratio of the walls."
+                        : "Hertz law: Poisson's ratio of the balls (a [[material]] may override it)."},
+  };
+}
+
+std::vector<KeySpec> viscous_damping_keys() {
+  return {
+      {.name = "normal_ratio", .type = Float, .minimum = at_least(0), .maximum = below(1),
+       .doc = "Normal damping as a fraction β_n of critical damping."},
+      {.name = "restitution", .type = Float, .minimum = above(0), .maximum = at_most(1),
+       .doc = "Normal damping given as the coefficient of restitution e of a normal impact."},
+      {.name = "shear_ratio", .type = Float, .default_value = 0.0, .minimum = at_least(0),
+       .maximum = below(1), .doc = "Shear damping as a fraction β_s of critical damping."},
+  };
+}
+
+std::vector<TableSpec> general_tables() {
+  return {
+      {.path = "scene", .doc = "What the scene is called; the name is used in the default output directory.",
+       .keys = {{.name = "name", .type = String, .default_value = std::string("scene"),
+                 .doc = "Short name, used in file and directory names (no '/')."},
+                {.name = "description", .type = String, .doc = "Free text for reports."}}},
+      {.path = "time", .doc = "Length of the run and the time step.",
+       .keys = {{.name = "duration", .type = Float, .unit = "s", .required = true, .minimum = above(0),
+                 .doc = "Simulated time to run."},
+                {.name = "dt", .type = Float, .unit = "s", .minimum = above(0),
+                 .doc = "Explicit time step; must be below the stable limit computed at the start of the run."},
+                {.name = "safety_factor", .type = Float, .default_value = 0.2, .minimum = above(0),
+                 .maximum = at_most(1),
+                 .doc = "Time step as a fraction of the critical step, used when dt is absent."}}},
+      {.path = "output", .doc = "Where and how often the run writes its results.",
+       .keys = {{.name = "directory", .type = OutputDirectory,
+                 .default_value = std::string("runs/{scene.name}"),
+                 .doc = "Run directory, relative to the working directory; `talus run -o` overrides it."},
+                {.name = "trajectory_interval", .type = Float, .unit = "s", .default_value = 0.0,
+                 .minimum = at_least(0), .doc = "Interval between trajectory records of every ball; 0 = off."},
+                {.name = "energy_interval", .type = Float, .unit = "s", .default_value = 0.01,
+                 .minimum = at_least(0), .doc = "Interval between energy-budget records; 0 = off."},
+                {.name = "snapshot_interval", .type = Float, .unit = "s", .default_value = 1.0,
+                 .minimum = at_least(0), .doc = "Interval between full-state snapshots; 0 = off."}}},
+      {.path = "domain", .presence = TablePresence::Optional,
+       .doc = "Box outside which balls are removed (and counted); absent = no removal.",
+       .keys = {{.name = "min", .type = Float3, .unit = "m", .required = true, .doc = "Lower corner."},
+                {.name = "max", .type = Float3, .unit = "m", .required = true, .doc = "Upper corner."}}},
+      {.path = "neighbour", .doc = "Verlet neighbour list.",
+       .keys = {{.name = "skin", .type = Float, .unit = "m", .default_value = 0.1, .minimum = above(0),
+                 .doc = "Absolute skin distance: pairs closer than r1 + r2 + skin are listed; the list "
+                        "is rebuilt once a ball has moved skin/2."}}},
+      {.path = "material", .presence = TablePresence::ArrayOfTables,
+       .doc = "Ball materials; balls name one, the first is the default.",
+       .keys = {{.name = "name", .type = String, .required = true, .doc = "Unique name balls refer to."},
+                {.name = "density", .type = Float, .unit = "kg/m³", .required = true, .minimum = above(0),
+                 .doc = "Density of the ball material."},
+                {.name = "normal_stiffness", .type = Float, .unit = "N/m", .minimum = above(0),
+                 .doc = "Linear law: overrides contact.ball_ball.normal_stiffness for balls of this material."},
+                {.name = "shear_stiffness", .type = Float, .unit = "N/m", .minimum = above(0),
+                 .doc = "Linear law: overrides contact.ball_ball.shear_stiffness for balls of this material."},
+                {.name = "youngs_modulus", .type = Float, .unit = "Pa", .minimum = above(0),
+                 .doc = "Hertz law: overrides contact.ball_ball.youngs_modulus."},
+                {.name = "poisson_ratio", .type = Float, .minimum = at_least(0), .maximum = below(0.5),
+                 .doc = "Hertz law: overrides contact.ball_ball.poisson_ratio."}}},
+      {.path = "contact", .doc = "Contact laws; the parameters are set per contact kind in the sub-tables.",
+       .keys = {{.name = "normal", .type = Choice, .default_value = std::string("linear"),
+                 .choices = {"linear", "hertz"}, .doc = "Normal force law."},
+                {.name = "tangential", .type = Choice, .default_value = std::string("coulomb_spring"),
+                 .choices = {"coulomb_spring", "mindlin", "none"},
+                 .doc = "Tangential force law, capped by Coulomb friction (see cross-checks for valid pairs)."}}},
+      {.path = "contact.ball_ball", .doc = "Parameters of ball–ball contacts.",
+       .keys = contact_parameter_keys(false)},
+      {.path = "contact.ball_wall", .doc = "Parameters of ball–wall contacts (planes, meshes, terrain).",
+       .keys = contact_parameter_keys(true)},
+  };
+}
+
+std::vector<TableSpec> effect_tables() {
+  return {
+      {.path = "effects", .doc = "Optional physics; each effect is on when its sub-table is present."},
+      {.path = "effects.gravity", .presence = TablePresence::Optional, .doc = "Uniform gravity.",
+       .keys = {{.name = "acceleration", .type = Float3, .unit = "m/s²",
+                 .default_value = Float3Value{0.0, 0.0, -9.81}, .doc = "Gravitational acceleration."}}},
+      {.path = "effects.viscous_damping", .presence = TablePresence::Optional,
+       .doc = "Viscous dashpots in parallel with the contact springs, per contact kind.",
+       .keys = {{.name = "normal_mode", .type = Choice, .default_value = std::string("full"),
+                 .choices = {"full", "no_tension"},
+                 .doc = "no_tension: the damped normal force is never attractive."},
+                {.name = "shear_damping_during_slip", .type = Boolean, .default_value = true,
+                 .doc = "Keep the shear dashpot while the contact slides."}}},
+      {.path = "effects.viscous_damping.ball_ball", .presence = TablePresence::Optional,
+       .doc = "Damping of ball–ball contacts; absent = none.", .keys = viscous_damping_keys(),
+       .exactly_one_of = {{{"normal_ratio", "restitution"}}}},
+      {.path = "effects.viscous_damping.ball_wall", .presence = TablePresence::Optional,
+       .doc = "Damping of ball–wall contacts; absent = none.", .keys = viscous_damping_keys(),
+       .exactly_one_of = {{{"normal_ratio", "restitution"}}}},
+      {.path = "effects.local_damping", .presence = TablePresence::Optional,
+       .doc = "Cundall's local (non-viscous) damping of each ball's unbalanced force and moment.",
+       .keys = {{.name = "coefficient", .type = Float, .default_value = 0.7, .minimum = at_least(0),
+                 .maximum = below(1), .doc = "Damping coefficient α."}}},
+      {.path = "effects.rolling_resistance", .presence = TablePresence::Optional,
+       .doc = "Resistance to rolling at ball–wall and ball–ball contacts.",
+       .keys = {{.name = "law", .type = Choice, .required = true, .choices = {"sag", "rolling_spring"},
+                 .doc = "sag: constant resisting moment from a contact sag; rolling_spring: elastic-plastic spring."},
+                {.name = "sag", .type = Float, .unit = "m", .required = true, .minimum = at_least(0),
+                 .applies_when = Condition{"law", "sag"},
+                 .doc = "Offset of the normal force ahead of the contact point."},
+                {.name = "coefficient", .type = Float, .required = true, .minimum = at_least(0),
+                 .applies_when = Condition{"law", "rolling_spring"},
+                 .doc = "Rolling resistance coefficient μ_r."}}},
+      {.path = "effects.bonds", .presence = TablePresence::Reserved,
+       .doc = "Cohesive bonds between balls."},
+      {.path = "effects.water", .presence = TablePresence::Reserved,
+       .doc = "Buoyancy and drag of balls below the [water] level."},
+  };
+}
+
+std::vector<TableSpec> scene_content_tables() {
+  return {
+      {.path = "ball", .presence = TablePresence::ArrayOfTables,
+       .doc = "Explicit balls (verification scenes).",
+       .keys = {{.name = "position", .type = Float3, .unit = "m", .required = true, .doc = "Centre."},
+                {.name = "velocity", .type = Float3, .unit = "m/s", .default_value = Float3Value{0, 0, 0},
+                 .doc = "Initial velocity."},
+                {.name = "spin", .type = Float3, .unit = "rad/s", .default_value = Float3Value{0, 0, 0},
+                 .doc = "Initial angular velocity."},
+                {.name = "radius", .type = Float, .unit = "m", .required = true, .minimum = above(0),
+                 .doc = "Radius."},
+                {.name = "material", .type = String, .default_value = std::string("{material[0].name}"),
+                 .doc = "Name of a [[material]]; default: the first one."}}},
+      {.path = "wall", .presence = TablePresence::ArrayOfTables,
+       .doc = "Explicit walls: infinite planes or triangle meshes.",
+       .keys = {{.name = "type", .type = Choice, .required = true, .choices = {"plane", "mesh"},
+                 .doc = "Kind of wall."},
+                {.name = "name", .type = String, .default_value = std::string("wall{index}"),
+                 .doc = "Unique name for logs and output; default wall0, wall1, ..."},
+                {.name = "point", .type = Float3, .unit = "m", .required = true,
+                 .applies_when = Condition{"type", "plane"}, .doc = "A point on the plane."},
+                {.name = "normal", .type = Float3, .required = true, .nonzero = true,
+                 .applies_when = Condition{"type", "plane"},
+                 .doc = "Normal pointing to the side the balls are on; normalised on reading."},
+                {.name = "file", .type = InputFile, .required = true, .applies_when = Condition{"type", "mesh"},
+                 .doc = "STL, PLY, OFF or OBJ file, relative to the config file's folder."},
+                {.name = "removal_time", .type = Float, .unit = "s", .minimum = at_least(0),
+                 .doc = "The wall is deleted at this time (a release gate); absent = never."}}},
+      {.path = "terrain", .presence = TablePresence::Optional,
+       .doc = "Run-out scene: terrain and failure geometry (used by later stages).",
+       .keys = {{.name = "dtm", .type = InputFile, .required = true, .doc = "Digital terrain model raster."},
+                {.name = "detachment", .type = InputFile, .doc = "Surface of the detachment (failure) plane."},
+                {.name = "release_area", .type = InputFile, .doc = "Outline of the release area."}}},
+      {.path = "water", .presence = TablePresence::Optional, .doc = "Run-out scene: still water body.",
+       .keys = {{.name = "level", .type = Float, .unit = "m", .required = true,
+                 .doc = "Elevation of the still water surface."}}},
+      {.path = "release", .presence = TablePresence::Optional,
+       .doc = "Run-out scene: the released rock mass as randomly sized balls.",
+       .keys = {{.name = "r_min", .type = Float, .unit = "m", .required = true, .minimum = above(0),
+                 .doc = "Smallest ball radius."},
+                {.name = "r_max", .type = Float, .unit = "m", .required = true, .minimum = above(0),
+                 .doc = "Largest ball radius."},
+                {.name = "ball_count", .type = Integer, .required = true, .minimum = above(0),
+                 .doc = "Number of balls."},
+                {.name = "material", .type = String, .default_value = std::string("{material[0].name}"),
+                 .doc = "Name of a [[material]]; default: the first one."},
+                {.name = "seed", .type = Integer, .default_value = std::int64_t{1}, .minimum = at_least(0),
+                 .doc = "Seed of the random radii and placement (same seed, same balls)."}}},
+  };
+}
+
+std::vector<std::string> cross_check_texts() {
+  return {
+      "scene.name is not empty and contains no '/' or '\\\\'.",
+      "time.dt, when given, is at most time.duration (and below the stable limit, checked when the run starts).",
+      "contact.normal and contact.tangential form a valid pair: linear + coulomb_spring, linear + none, "
+      "hertz + mindlin or hertz + none.",
+      "Linear law: contact.ball_ball.normal_stiffness is given unless every [[material]] sets normal_stiffness; "
+      "likewise shear_stiffness when tangential = \"coulomb_spring\". contact.ball_wall.normal_stiffness "
+      "(and shear_stiffness with coulomb_spring) are given when the scene has a [[wall]] or [terrain].",
+      "Hertz law: every [[material]] has youngs_modulus and poisson_ratio, its own or from contact.ball_ball; "
+      "contact.ball_wall.youngs_modulus and poisson_ratio are given when the scene has a [[wall]] or [terrain].",
+      "[[material]] names are unique; [[wall]] names are unique.",
+      "[[ball]] and [release] need at least one [[material]]; their material names one.",
+      "domain.min is below domain.max on every axis.",
+      "release.r_min <= release.r_max.",
+      "Exactly one of normal_ratio and restitution in each effects.viscous_damping sub-table.",
+      "Input files exist; an error names the path as written and as resolved against the config file's folder.",
+      "Warnings only: parameters the chosen contact laws ignore (e.g. youngs_modulus with the linear law), and a "
+      "[[wall]] removal_time that is not before time.duration.",
+  };
+}
+
+Schema build_schema() {
+  Schema result;
+  for (auto group : {general_tables(), effect_tables(), scene_content_tables()}) {
+    for (auto& table : group) result.tables.push_back(std::move(table));
+  }
+  result.cross_checks = cross_check_texts();
+  return result;
+}
+
+}  // namespace
+
+const Schema& scene_schema() {
+  static const Schema schema = build_schema();
+  return schema;
+}
+
+}  // namespace talus::pipeline::schema

@@ -1,0 +1,57 @@
+// CSV writers of a run (see run_outputs.hpp). Numbers are written with 17
+// significant digits so a file read back gives the same doubles.
+#include "pipeline/run_outputs.hpp"
+
+#include <fmt/format.h>
+
+namespace talus::pipeline {
+
+RunOutputs::RunOutputs(const std::filesystem::path& run_directory, bool trajectories)
+    : directory_(run_directory), energy_(run_directory / "energy.csv") {
+  if (trajectories) {
+    trajectories_ = std::make_unique<AtomicFile>(run_directory / "trajectories.csv");
+    trajectories_->stream() << "time_s,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,spin_x_rad_s,spin_y_rad_s,spin_z_rad_s,radius_m,contacts\n";
+  }
+}
+
+void RunOutputs::write_energy(const dem::Simulation& simulation) {
+  const dem::EnergyReport e = simulation.energy();
+  auto& out = energy_.stream();
+  if (!energy_header_written_) {
+    out << "time_s,kinetic_translation_J,kinetic_rotation_J,potential_J,elastic_J";
+    for (const auto& [name, joules] : e.dissipated) out << ",dissipated_" << name << "_J";
+    out << ",removed_J,total_J\n";
+    energy_header_written_ = true;
+  }
+  out << fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}", e.time, e.kinetic_translation, e.kinetic_rotation, e.potential, e.elastic);
+  for (const auto& [name, joules] : e.dissipated) out << fmt::format(",{:.17g}", joules);
+  out << fmt::format(",{:.17g},{:.17g}\n", e.removed, e.total());
+}
+
+void RunOutputs::write_trajectories(const dem::Simulation& simulation) {
+  if (!trajectories_) return;
+  const dem::Particles& p = simulation.particles();
+  const std::vector<int> contacts = simulation.contact_counts();
+  auto& out = trajectories_->stream();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto &x = p.position[i], &v = p.velocity[i], &w = p.spin[i];
+    out << fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n",
+                       simulation.time(), p.id[i], x.x(), x.y(), x.z(), v.x(), v.y(), v.z(), w.x(), w.y(), w.z(), p.radius[i],
+                       contacts[i]);
+  }
+}
+
+void RunOutputs::finish(const dem::Simulation& simulation, const std::string& summary_json) {
+  AtomicFile removed(directory_ / "removed_balls.csv");
+  removed.stream() << "time_s,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,radius_m,mass_kg,reason\n";
+  for (const auto& r : simulation.removed_balls())
+    removed.stream() << fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", r.time, r.id,
+                                    r.position.x(), r.position.y(), r.position.z(), r.velocity.x(), r.velocity.y(), r.velocity.z(),
+                                    r.radius, r.mass, r.reason);
+  removed.commit();
+  energy_.commit();
+  if (trajectories_) trajectories_->commit();
+  write_file_atomically(directory_ / "summary.json", summary_json);
+}
+
+}  // namespace talus::pipeline

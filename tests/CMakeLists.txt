@@ -1,0 +1,32 @@
+# One Catch2 executable per stage; every test case carries the tag [fast] or
+# [slow], which becomes its ctest label (ctest -L fast runs the quick ones).
+include(Catch)
+set(TALUS_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+
+function(talus_stage_tests stage)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${stage} ${sources})
+  target_link_libraries(test_${stage} PRIVATE Catch2::Catch2WithMain ${ARGN})
+  target_compile_definitions(test_${stage} PRIVATE
+    TALUS_TEST_DATA_DIR="${TALUS_TEST_DATA_DIR}"
+    TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    TALUS_EXECUTABLE="$<TARGET_FILE:talus>")
+  # One OpenMP thread per test: ctest -j2 already fills both cores; tests of
+  # threading set their thread count themselves.
+  catch_discover_tests(test_${stage} TEST_PREFIX "${stage}: " ADD_TAGS_AS_LABELS
+    DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+endfunction()
+
+talus_stage_tests(dem talus_dem)
+talus_stage_tests(ingest talus_ingest)
+talus_stage_tests(mesh talus_mesh)
+talus_stage_tests(coupling talus_coupling)
+talus_stage_tests(pipeline talus_pipeline)
+foreach(stage pipeline)
+  if(TARGET test_${stage})
+    add_dependencies(test_${stage} talus)
+  endif()
+endforeach()

@@ -1,0 +1,99 @@
+// Verification 7: energy conservation without dissipation. Velocity Verlet is
+// symplectic: with conservative forces (linear springs, no damping, no
+// friction) the energy error stays bounded and does not drift. Over 10^5
+// steps the ledger total (kinetic + potential + elastic + dissipated) stays
+// within 1e-4 of its start, relative to the energy that can move, E(0) less
+// the energy of all balls resting on the floor (sum m g r) - stricter than
+// relative to E(0) itself.
+#include "test_verification_common.hpp"
+
+#include <catch2/catch_test_macros.hpp>
+
+#include <random>
+
+using namespace talus::dem;
+using namespace talus::dem::verification;
+
+namespace {
+
+constexpr double g = 9.81;
+
+struct Drift {
+  double worst = 0, scale = 0;
+  std::uint64_t contacts_seen = 0;
+};
+
+Drift energy_drift(Simulation& sim, std::uint64_t steps, std::uint64_t every) {
+  const Particles& p = sim.particles();
+  double resting = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) resting += p.mass[i] * g * p.radius[i];
+  sim.step(true);
+  const double e0 = sim.energy().total();
+  Drift d;
+  d.scale = e0 - resting;
+  for (std::uint64_t n = 1; n < steps; ++n) {
+    const bool measure = n % every == 0;
+    sim.step(measure);
+    if (sim.last_step_tally().ball_wall_contacts + sim.last_step_tally().ball_ball_contacts > 0) ++d.contacts_seen;
+    if (measure) d.worst = std::max(d.worst, std::abs(sim.energy().total() - e0) / d.scale);
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("verification: undamped frictionless bouncing ball conserves energy within 1e-4 over 1e5 steps", "[verification][fast]") {
+  for (const char* normal_law : {"linear", "hertz"}) {
+    const double r = 0.5;
+    Particles p;
+    p.add(ball({0, 0, r + 1.0}, {0.3, 0, 0}, r));  // dropped from 1 m, drifting sideways
+    std::vector<Wall> walls{make_plane_wall("floor", {0, 0, 0}, {0, 0, 1})};
+    ContactSetup cs;
+    cs.normal_law = normal_law;
+    cs.tangential_law = "none";
+    cs.ball_wall.normal_stiffness = 1e7;
+    SimulationSettings s;
+    s.safety_factor = std::string(normal_law) == "hertz" ? 0.2 : 0.1;
+    Simulation sim(std::move(p), std::move(walls), cs, effects_of(gravity({0, 0, -g})), s);
+    const Drift d = energy_drift(sim, 100000, 100);
+    const double bounces = sim.time() / (2.0 * std::sqrt(2.0 * 1.0 / g));
+    INFO(normal_law << ": worst energy error " << d.worst << " of " << d.scale << " J over " << sim.step_count() << " steps, "
+                    << sim.time() << " s, about " << bounces << " bounces, " << d.contacts_seen << " steps in contact");
+    UNSCOPED_INFO("energy bouncing " << normal_law << " worst=" << d.worst << " bounces=" << bounces);
+    CHECK(bounces > 50);
+    CHECK(d.worst < 1e-4);
+  }
+}
+
+TEST_CASE("verification: undamped frictionless pile of 40 balls in a box conserves energy within 1e-4 over 1e5 steps",
+          "[verification][slow]") {
+  std::mt19937 random(12345);
+  std::uniform_real_distribution<double> size(0.35, 0.5), jitter(-0.05, 0.05), speed(-0.5, 0.5);
+  Particles p;
+  for (int layer = 0; layer < 5; ++layer)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 2; ++j) {
+        const Vector3 x(-1.5 + i + jitter(random), -0.5 + j + jitter(random), 0.6 + 1.05 * layer + jitter(random));
+        p.add(ball(x, {speed(random), speed(random), speed(random)}, size(random)));
+      }
+  const double half_x = 2.0, half_y = 1.0;
+  std::vector<Wall> walls{make_plane_wall("floor", {0, 0, 0}, {0, 0, 1}), make_plane_wall("west", {-half_x, 0, 0}, {1, 0, 0}),
+                          make_plane_wall("east", {half_x, 0, 0}, {-1, 0, 0}), make_plane_wall("south", {0, -half_y, 0}, {0, 1, 0}),
+                          make_plane_wall("north", {0, half_y, 0}, {0, -1, 0})};
+  ContactSetup cs;
+  cs.tangential_law = "none";
+  cs.ball_ball.normal_stiffness = 2e7;
+  cs.ball_wall.normal_stiffness = 1e7;
+  SimulationSettings s;
+  s.safety_factor = 0.1;
+  Simulation sim(std::move(p), std::move(walls), cs, effects_of(gravity({0, 0, -g})), s);
+  const Drift d = energy_drift(sim, 100000, 100);
+  const auto& tally = sim.last_step_tally();
+  INFO("worst energy error " << d.worst << " of " << d.scale << " J over " << sim.step_count() << " steps, " << sim.time()
+                             << " s; contacts at the end: " << tally.ball_ball_contacts << " ball-ball, " << tally.ball_wall_contacts
+                             << " ball-wall");
+  UNSCOPED_INFO("energy pile worst=" << d.worst);
+  CHECK(sim.particles().size() == 40);
+  CHECK(d.contacts_seen > 90000);  // the balls keep touching: a real test of the contact forces
+  CHECK(d.worst < 1e-4);
+}

@@ -1,0 +1,51 @@
+// Helpers for the pipeline tests: scratch directories, parsing a scene given
+// as text while collecting its diagnostics, and running the built `talus`
+// executable (TALUS_EXECUTABLE) to check output and exit codes.
+#pragma once
+
+#include "pipeline/config.hpp"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace talus::pipeline::testing {
+
+// A fresh directory under the system's temporary folder, removed on destruction.
+class ScratchDirectory {
+ public:
+  ScratchDirectory();
+  ~ScratchDirectory();
+  ScratchDirectory(const ScratchDirectory&) = delete;
+  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  // Writes `text` to path()/relative (creating folders) and returns the full path.
+  std::filesystem::path write(const std::filesystem::path& relative, const std::string& text) const;
+
+ private:
+  std::filesystem::path path_;
+};
+
+// The diagnostics of a scene that must fail to load; fails the test when it loads.
+std::vector<ConfigDiagnostic> diagnostics_of(const std::string& text, const std::vector<std::string>& overrides = {},
+                                             const std::filesystem::path& source = "scene.toml");
+
+// Whether some diagnostic's text contains every one of `parts`.
+bool has_diagnostic(const std::vector<ConfigDiagnostic>& diagnostics, const std::vector<std::string>& parts);
+
+// All diagnostics as text, for failure messages.
+std::string joined(const std::vector<ConfigDiagnostic>& diagnostics);
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // standard output and standard error together
+};
+
+// Runs `talus ARGUMENTS` through the shell (arguments are passed as written).
+CommandResult run_talus(const std::string& arguments);
+
+// A minimal valid scene: materials, contact stiffnesses, a floor and two balls.
+std::string minimal_scene();
+
+}  // namespace talus::pipeline::testing
