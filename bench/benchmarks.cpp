@@ -28,7 +28,8 @@ void print_run(const TimedRun& run) {
   std::printf("set-up: %.2f s, settling: %.2f s (untimed)\n", run.setup_seconds, run.settle_seconds);
   std::printf("timed: %ld steps in %.3f s, %llu neighbour rebuilds\n", run.steps, run.seconds,
               static_cast<unsigned long long>(run.rebuilds));
-  std::printf("contacts per step: %.0f ball-ball, %.0f ball-wall\n", run.mean_ball_ball_contacts, run.mean_ball_wall_contacts);
+  std::printf("per step, mean: %.0f ball-ball contacts of %.0f listed pairs, %.0f ball-wall contacts\n", run.mean_ball_ball_contacts,
+              run.mean_pairs, run.mean_ball_wall_contacts);
   std::printf("cost: %.1f ns per particle-step\n", run.nanoseconds_per_particle_step());
   std::printf("particle-steps/s: %.4g\n", run.particle_steps_per_second());
 }
@@ -43,8 +44,10 @@ int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const B
   const BenchmarkOptions options = with_defaults(given);
   Scene scene = make(options);
   if (options.settle_steps >= 0) scene.settle_steps = options.settle_steps;
+  if (options.skin > 0.0) scene.settings.skin = options.skin;
   std::printf("%s\n", scene.description.c_str());
-  std::printf("threads: %d, effects off: %s, contact law: %s%s%s%s\n", options.threads, disabled_list(options).c_str(),
+  std::printf("threads: %d, skin: %g m, effects off: %s, contact law: %s%s%s%s\n", options.threads, scene.settings.skin,
+              disabled_list(options).c_str(),
               scene.contact.normal_law.c_str(), scene.contact.tangential_law == "none" ? "" : "+coulomb_spring",
               scene.contact.viscous_damping ? "+viscous_damping" : "", scene.contact.rolling_spring ? "+rolling_spring" : "");
   std::fflush(stdout);

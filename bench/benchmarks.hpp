@@ -13,6 +13,7 @@ struct BenchmarkOptions {
   long steps = 0;                             // 0: the benchmark's own default
   double scale = 1.0;                         // ball-count multiplier where the benchmark supports it
   long settle_steps = -1;                     // untimed steps before the timing; -1: the benchmark's own
+  double skin = 0.0;                          // m, Verlet skin of the neighbour lists; 0: the benchmark's own
 };
 
 // Names of the registered benchmarks, for `talus bench --help` and errors.

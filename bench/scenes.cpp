@@ -74,6 +74,7 @@ TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   const auto seconds_since = [](Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); };
   TimedRun run;
   scene.settings.threads = options.threads;
+  if (options.skin > 0.0) scene.settings.skin = options.skin;
   if (options.steps > 0) scene.timed_steps = options.steps;
   const auto setup_start = Clock::now();
   dem::Simulation simulation(std::move(scene.particles), std::move(scene.walls), scene.contact, std::move(scene.effects),
@@ -86,13 +87,14 @@ TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   run.balls_at_start = simulation.particles().size();
   run.steps = scene.timed_steps;
   const std::uint64_t rebuilds_before = simulation.neighbour_search().rebuild_count();
-  double particle_steps = 0, ball_ball = 0, ball_wall = 0;
+  double particle_steps = 0, ball_ball = 0, ball_wall = 0, pairs = 0;
   const auto start = Clock::now();
   for (long s = 0; s < scene.timed_steps; ++s) {
     simulation.step(false);
     particle_steps += static_cast<double>(simulation.particles().size());
     ball_ball += static_cast<double>(simulation.last_step_tally().ball_ball_contacts);
     ball_wall += static_cast<double>(simulation.last_step_tally().ball_wall_contacts);
+    pairs += static_cast<double>(simulation.neighbour_search().pair_count());
   }
   run.seconds = seconds_since(start);
   run.particle_steps = particle_steps;
@@ -101,6 +103,7 @@ TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   if (scene.timed_steps > 0) {
     run.mean_ball_ball_contacts = ball_ball / static_cast<double>(scene.timed_steps);
     run.mean_ball_wall_contacts = ball_wall / static_cast<double>(scene.timed_steps);
+    run.mean_pairs = pairs / static_cast<double>(scene.timed_steps);
   }
   return run;
 }

@@ -68,6 +68,7 @@ struct TimedRun {
   double particle_steps = 0;             // sum over timed steps of the balls present
   std::uint64_t rebuilds = 0;            // during the timed steps
   double mean_ball_ball_contacts = 0, mean_ball_wall_contacts = 0;  // per step, timed steps
+  double mean_pairs = 0;                 // ball-ball pairs in the neighbour lists, per step
   double particle_steps_per_second() const { return particle_steps / seconds; }
   double nanoseconds_per_particle_step() const { return 1e9 * seconds / particle_steps; }
 };

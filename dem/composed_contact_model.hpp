@@ -140,18 +140,34 @@ class ComposedContactModel final : public ContactModel {
     wall_history_.resize(n * K);
   }
 
+  // The buffers of threads 1.. are all zero between steps (the reduction in
+  // compute_ball_ball clears what it has summed), so they are only resized.
   void prepare_thread_buffers(std::size_t n, int threads) {
-    force_buffers_.resize(static_cast<std::size_t>(threads));
-    torque_buffers_.resize(static_cast<std::size_t>(threads));
+    if (force_buffers_.size() < static_cast<std::size_t>(threads)) {
+      force_buffers_.resize(static_cast<std::size_t>(threads));
+      torque_buffers_.resize(static_cast<std::size_t>(threads));
+    }
     for (int t = 1; t < threads; ++t) {
-      force_buffers_[static_cast<std::size_t>(t)].assign(n, Vector3::Zero());
-      torque_buffers_[static_cast<std::size_t>(t)].assign(n, Vector3::Zero());
+      if (force_buffers_[static_cast<std::size_t>(t)].size() != n) force_buffers_[static_cast<std::size_t>(t)].assign(n, Vector3::Zero());
+      if (torque_buffers_[static_cast<std::size_t>(t)].size() != n) torque_buffers_[static_cast<std::size_t>(t)].assign(n, Vector3::Zero());
     }
   }
 
   void compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy, ContactStepTally& tally);
+  void ball_ball_range(std::size_t begin, std::size_t end, const Particles& p, const std::int32_t* __restrict first,
+                       const std::int32_t* __restrict second, Vector3* __restrict force, Vector3* __restrict torque, double dt,
+                       bool measure_energy, DissipationTally& local, double& elastic, std::size_t& contacts);
   void compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                          bool measure_energy, ContactStepTally& tally);
+  struct WallScratch {  // per thread
+    std::vector<WallContactGeometry> geometry;
+    MeshContactScratch scratch;
+    std::array<WallContactRecord, WallContactTable::capacity> records;
+    std::array<History, WallContactTable::capacity> histories;
+  };
+  void ball_wall_contacts(std::size_t i, Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+                          bool measure_energy, WallScratch& work, DissipationTally& local, double& elastic, std::size_t& contacts,
+                          std::size_t& overflow);
   void wall_contacts_of_ball(std::size_t i, const Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                              std::vector<WallContactGeometry>& geometry, MeshContactScratch& scratch) const;
 

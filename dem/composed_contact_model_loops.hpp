@@ -7,6 +7,64 @@
 
 namespace talus::dem {
 
+// The pairs [begin, end) of one thread, adding into that thread's force and
+// torque columns. A function of its own, flattened (every call inlined), so
+// that the contact law compiles to one straight body with the columns'
+// pointers in registers; inside the OpenMP region GCC gave up inlining the
+// law's small Eigen helpers.
+template <class Law>
+[[gnu::flatten]] void ComposedContactModel<Law>::ball_ball_range(std::size_t begin, std::size_t end, const Particles& p,
+                                                                 const std::int32_t* __restrict first,
+                                                                 const std::int32_t* __restrict second, Vector3* __restrict force,
+                                                                 Vector3* __restrict torque, double dt, bool measure_energy,
+                                                                 DissipationTally& local, double& elastic, std::size_t& contacts) {
+  const Vector3* __restrict position = p.position.data();
+  const Vector3* __restrict velocity = p.velocity.data();
+  const Vector3* __restrict spin = p.spin.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  const std::int32_t* __restrict material = p.material.data();
+  History* __restrict history = history_.data();
+  std::uint8_t* __restrict touching = touching_.data();
+  double elastic_sum = 0.0;
+  std::size_t contact_count = 0;
+  for (std::size_t k = begin; k < end; ++k) {
+    const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
+    const Vector3 offset = position[j] - position[i];
+    const double radius_sum = radius[i] + radius[j];
+    const double distance_squared = offset.squaredNorm();
+    if (distance_squared >= radius_sum * radius_sum) {
+      if (touching[k]) {
+        touching[k] = 0;
+        history[k] = History{};
+      }
+      continue;
+    }
+    touching[k] = 1;
+    ++contact_count;
+    const double distance = std::sqrt(distance_squared);
+    const Vector3 normal = offset / distance;
+    const double overlap = radius_sum - distance;
+    const Vector3 lever_i = (radius[i] - 0.5 * overlap) * normal;
+    const Vector3 lever_j = -(radius[j] - 0.5 * overlap) * normal;
+    const ContactInput input{normal,
+                             overlap,
+                             (velocity[i] + spin[i].cross(lever_i)) - (velocity[j] + spin[j].cross(lever_j)),
+                             spin[i] - spin[j],
+                             mass[i] * mass[j] / (mass[i] + mass[j]),
+                             radius[i] * radius[j] / radius_sum,
+                             &coefficients_.pair(material[i], material[j])};
+    const ContactOutput out = Law::evaluate(input, history[k], options_, dt, local);
+    force[i] += out.force;
+    force[j] -= out.force;
+    torque[i] += lever_i.cross(out.force) + out.moment;
+    torque[j] -= lever_j.cross(out.force) + out.moment;
+    if (measure_energy) elastic_sum += Law::stored_energy(input, history[k]);
+  }
+  elastic += elastic_sum;
+  contacts += contact_count;
+}
+
 template <class Law>
 void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy,
                                                   ContactStepTally& tally) {
@@ -24,40 +82,11 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
     Vector3* force = thread == 0 ? p.force.data() : force_buffers_[static_cast<std::size_t>(thread)].data();
     Vector3* torque = thread == 0 ? p.torque.data() : torque_buffers_[static_cast<std::size_t>(thread)].data();
     DissipationTally local;
-#pragma omp for schedule(static)
-    for (std::size_t k = 0; k < pair_count; ++k) {
-      const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
-      const Vector3 offset = p.position[j] - p.position[i];
-      const double radius_sum = p.radius[i] + p.radius[j];
-      const double distance_squared = offset.squaredNorm();
-      if (distance_squared >= radius_sum * radius_sum) {
-        if (touching_[k]) {
-          touching_[k] = 0;
-          history_[k] = History{};
-        }
-        continue;
-      }
-      touching_[k] = 1;
-      ++contacts;
-      const double distance = std::sqrt(distance_squared);
-      const Vector3 normal = offset / distance;
-      const double overlap = radius_sum - distance;
-      const Vector3 lever_i = (p.radius[i] - 0.5 * overlap) * normal;
-      const Vector3 lever_j = -(p.radius[j] - 0.5 * overlap) * normal;
-      const ContactInput input{normal,
-                               overlap,
-                               (p.velocity[i] + p.spin[i].cross(lever_i)) - (p.velocity[j] + p.spin[j].cross(lever_j)),
-                               p.spin[i] - p.spin[j],
-                               p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]),
-                               p.radius[i] * p.radius[j] / radius_sum,
-                               &coefficients_.pair(p.material[i], p.material[j])};
-      const ContactOutput out = Law::evaluate(input, history_[k], options_, dt, local);
-      force[i] += out.force;
-      force[j] -= out.force;
-      torque[i] += lever_i.cross(out.force) + out.moment;
-      torque[j] -= lever_j.cross(out.force) + out.moment;
-      if (measure_energy) elastic += Law::stored_energy(input, history_[k]);
-    }
+    // Contiguous blocks as schedule(static) makes them: the first pair_count % T threads take one more.
+    const auto t = static_cast<std::size_t>(thread), team = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t base = pair_count / team, extra = pair_count % team;
+    const std::size_t begin = t * base + std::min(t, extra), end = begin + base + (t < extra ? 1 : 0);
+    ball_ball_range(begin, end, p, first, second, force, torque, dt, measure_energy, local, elastic, contacts);
     normal_damping += local.normal_damping;
     shear_damping += local.shear_damping;
     slip += local.slip;
@@ -111,6 +140,74 @@ void ComposedContactModel<Law>::wall_contacts_of_ball(std::size_t i, const Parti
   }
 }
 
+// One ball's wall contacts: found, matched with last step's, evaluated.
+// Flattened like ball_ball_range (every inline call expanded into it).
+template <class Law>
+[[gnu::flatten]] void ComposedContactModel<Law>::ball_wall_contacts(std::size_t i, Particles& p, const NeighbourSearch& search,
+                                                                    const std::vector<Wall>& walls, double dt, bool measure_energy,
+                                                                    WallScratch& work, DissipationTally& local, double& elastic,
+                                                                    std::size_t& contacts, std::size_t& overflow) {
+  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+  std::vector<WallContactGeometry>& geometry = work.geometry;
+  MeshContactScratch& scratch = work.scratch;
+  std::array<WallContactRecord, K>& records = work.records;
+  std::array<History, K>& histories = work.histories;
+  const std::size_t old_count = walls_.count[i];
+  wall_contacts_of_ball(i, p, search, walls, geometry, scratch);
+  if (geometry.size() > K) ++overflow;
+  const std::size_t new_count = std::min(geometry.size(), K);
+  std::uint32_t used = 0;  // old slots already matched
+  for (std::size_t g = 0; g < new_count; ++g) {
+    WallContactGeometry& contact = geometry[g];
+    const bool is_mesh = walls[static_cast<std::size_t>(contact.wall)].kind == Wall::Kind::mesh;
+    // Match with last step's contact of the same wall whose normal is closest (within 60 degrees).
+    int match = -1;
+    double best = 0.5;
+    for (std::size_t s = 0; s < old_count; ++s) {
+      const WallContactRecord& old = walls_.records[i * K + s];
+      if (old.wall != contact.wall || (used >> s) & 1u) continue;
+      double alignment = old.normal.dot(contact.normal);
+      // A mesh normal turned over is the same patch only if the centre went behind the old contact's
+      // tangent plane (the ball is inside the sheet); otherwise it is another face, as across an acute V.
+      if (alignment < 0.0 && is_mesh && (p.position[i] - old.point).dot(old.normal) <= 1e-9 * p.radius[i]) alignment = -alignment;
+      if (alignment > best) {
+        best = alignment;
+        match = static_cast<int>(s);
+      }
+    }
+    histories[g] = History{};
+    if (match >= 0) {
+      used |= 1u << match;
+      histories[g] = wall_history_[i * K + static_cast<std::size_t>(match)];
+      // A ball is pushed back to the side it came from: never through a mesh.
+      if (is_mesh && walls_.records[i * K + static_cast<std::size_t>(match)].normal.dot(contact.normal) < 0.0) {
+        contact.normal = -contact.normal;
+        contact.distance = -contact.distance;
+      }
+    }
+    const double overlap = p.radius[i] - contact.distance;
+    const Vector3 lever = -std::max(contact.distance, 0.0) * contact.normal;
+    const ContactInput input{-contact.normal,
+                             overlap,
+                             p.velocity[i] + p.spin[i].cross(lever),
+                             p.spin[i],
+                             p.mass[i],
+                             p.radius[i],
+                             &coefficients_.ball_wall[static_cast<std::size_t>(p.material[i])]};
+    const ContactOutput out = Law::evaluate(input, histories[g], options_, dt, local);
+    p.force[i] += out.force;
+    p.torque[i] += lever.cross(out.force) + out.moment;
+    records[g] = {contact.normal, out.normal_force, contact.wall, contact.point};
+    if (measure_energy) elastic += Law::stored_energy(input, histories[g]);
+  }
+  for (std::size_t g = 0; g < new_count; ++g) {
+    walls_.records[i * K + g] = records[g];
+    wall_history_[i * K + g] = histories[g];
+  }
+  walls_.count[i] = static_cast<std::uint8_t>(new_count);
+  contacts += new_count;
+}
+
 template <class Law>
 void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                                                   double dt, bool measure_energy, ContactStepTally& tally) {
@@ -120,65 +217,12 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
   std::size_t contacts = 0, overflow = 0;
 #pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow) num_threads(thread_count_for(n))
   {
-    std::vector<WallContactGeometry> geometry;
-    MeshContactScratch scratch;
+    thread_local WallScratch work;  // kept from step to step: no allocation once warm
     DissipationTally local;
-    std::array<WallContactRecord, K> records;
-    std::array<History, K> histories;
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t old_count = walls_.count[i];
-      if (search.wall_candidates(i).empty() && old_count == 0) continue;
-      wall_contacts_of_ball(i, p, search, walls, geometry, scratch);
-      if (geometry.size() > K) ++overflow;
-      const std::size_t new_count = std::min(geometry.size(), K);
-      std::uint32_t used = 0;  // old slots already matched
-      for (std::size_t g = 0; g < new_count; ++g) {
-        WallContactGeometry& contact = geometry[g];
-        const bool is_mesh = walls[static_cast<std::size_t>(contact.wall)].kind == Wall::Kind::mesh;
-        // Match with last step's contact of the same wall whose normal is closest (within 60 degrees).
-        int match = -1;
-        double best = 0.5;
-        for (std::size_t s = 0; s < old_count; ++s) {
-          const WallContactRecord& old = walls_.records[i * K + s];
-          if (old.wall != contact.wall || (used >> s) & 1u) continue;
-          const double alignment = std::abs(old.normal.dot(contact.normal));
-          if (alignment > best) {
-            best = alignment;
-            match = static_cast<int>(s);
-          }
-        }
-        histories[g] = History{};
-        if (match >= 0) {
-          used |= 1u << match;
-          histories[g] = wall_history_[i * K + static_cast<std::size_t>(match)];
-          // A ball is pushed back to the side it came from: never through a mesh.
-          if (is_mesh && walls_.records[i * K + static_cast<std::size_t>(match)].normal.dot(contact.normal) < 0.0) {
-            contact.normal = -contact.normal;
-            contact.distance = -contact.distance;
-          }
-        }
-        const double overlap = p.radius[i] - contact.distance;
-        const Vector3 lever = -std::max(contact.distance, 0.0) * contact.normal;
-        const ContactInput input{-contact.normal,
-                                 overlap,
-                                 p.velocity[i] + p.spin[i].cross(lever),
-                                 p.spin[i],
-                                 p.mass[i],
-                                 p.radius[i],
-                                 &coefficients_.ball_wall[static_cast<std::size_t>(p.material[i])]};
-        const ContactOutput out = Law::evaluate(input, histories[g], options_, dt, local);
-        p.force[i] += out.force;
-        p.torque[i] += lever.cross(out.force) + out.moment;
-        records[g] = {contact.normal, out.normal_force, contact.wall};
-        if (measure_energy) elastic += Law::stored_energy(input, histories[g]);
-      }
-      for (std::size_t g = 0; g < new_count; ++g) {
-        walls_.records[i * K + g] = records[g];
-        wall_history_[i * K + g] = histories[g];
-      }
-      walls_.count[i] = static_cast<std::uint8_t>(new_count);
-      contacts += new_count;
+      if (search.wall_candidates(i).empty() && walls_.count[i] == 0) continue;
+      ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, local, elastic, contacts, overflow);
     }
     normal_damping += local.normal_damping;
     shear_damping += local.shear_damping;

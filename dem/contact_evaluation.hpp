@@ -65,7 +65,8 @@ struct ComposedLaw {
         total = along_norm > 0.0 ? Vector3(limit / along_norm * along) : Vector3::Zero();
         const Vector3 new_spring = total - dashpot;
         // Slip work: what the midpoint spring force did, less the change of stored energy. (The
-        // stored energy of the trial force overcounts by k |v_t dt|^2 / 2 a step, all of it when mu = 0.)
+        // stored energy of the trial force less that of new_spring overcounts by about k |v_t dt|^2 / 2
+        // a step: all of the tally when mu = 0.)
         const double k = Tangential::stiffness(c);
         const Vector3 old_spring = spring + k * dt * tangential_velocity;
         tally.slip += (spring - new_spring).dot(old_spring + new_spring) / (2.0 * k);

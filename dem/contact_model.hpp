@@ -24,6 +24,7 @@ struct WallContactRecord {
   Vector3 normal = Vector3::UnitZ();  // unit, from the wall towards the ball centre
   double normal_force = 0;            // N
   std::int32_t wall = -1;
+  Vector3 point = Vector3::Zero();    // closest point on the wall, m (tells a ball gone into a mesh sheet from another face)
 };
 
 struct WallContactTable {

@@ -63,7 +63,10 @@ class LocalDamping final : public Effect {
         const double t = -coefficient_ * std::abs(p.torque[i][a]) * sign(p.spin[i][a]);
         p.force[i][a] += f;
         p.torque[i][a] += t;
-        dissipated -= (f * p.velocity[i][a] + t * p.spin[i][a]) * dt;
+        // Its work in velocity Verlet (trapezoid rule): f acts over this drift, at the half-step
+        // velocity, and over the next, at that velocity plus dt F / m with F the damped total.
+        dissipated -= (f * (p.velocity[i][a] + 0.5 * dt * p.inverse_mass[i] * p.force[i][a]) +
+                       t * (p.spin[i][a] + 0.5 * dt * p.inverse_inertia[i] * p.torque[i][a])) * dt;
       }
     dissipated_ += dissipated;
   }

@@ -31,6 +31,9 @@ class NeighbourSearch {
   void rebuild(const Particles& particles, const std::vector<Wall>& walls);
   // True when some ball moved more than half the skin since the last rebuild.
   bool needs_rebuild(const Particles& particles) const;
+  // Positions at the last rebuild (what needs_rebuild compares with), for
+  // callers that fold the test into their own pass over the balls.
+  const std::vector<Vector3>& reference_positions() const { return reference_positions_; }
 
   std::size_t pair_count() const { return pair_first_.size(); }
   const std::vector<std::int32_t>& pair_first() const { return pair_first_; }

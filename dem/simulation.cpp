@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <utility>
 
 namespace talus::dem {
 
@@ -63,11 +64,14 @@ std::vector<std::string> Simulation::effect_names() const {
 
 void Simulation::compute_forces(double dt, bool measure_energy) {
   const std::size_t n = particles_.size();
+  if (!forces_cleared_) {
 #pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    particles_.force[i].setZero();
-    particles_.torque[i].setZero();
+    for (std::size_t i = 0; i < n; ++i) {
+      particles_.force[i].setZero();
+      particles_.torque[i].setZero();
+    }
   }
+  forces_cleared_ = false;
   tally_ = ContactStepTally{};
   contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_);
   contact_dissipation_.normal_damping += tally_.dissipation.normal_damping;
@@ -79,33 +83,124 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   for (Effect* effect : force_modifier_effects_) effect->modify_forces(particles_, dt);
 }
 
-void Simulation::first_half_step() {
-  const std::size_t n = particles_.size();
-  const double half = 0.5 * dt_;
-  bool outside = false;
-  const bool has_domain = settings_.domain.has_value();
-  const Box domain = has_domain ? *settings_.domain : Box{};
-#pragma omp parallel for schedule(static) reduction(|| : outside) num_threads(thread_count_for(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    particles_.velocity[i] += half * particles_.inverse_mass[i] * particles_.force[i];
-    particles_.spin[i] += half * particles_.inverse_inertia[i] * particles_.torque[i];
-    particles_.position[i] += dt_ * particles_.velocity[i];
-    if (has_domain && !domain.contains(particles_.position[i])) outside = true;
+// The two half-steps work on the columns as plain arrays of doubles (three
+// per ball), in helpers whose __restrict parameters let the compiler keep the
+// pointers in registers (an OpenMP region alone loses that); the arithmetic
+// is that of the Eigen expressions v += (dt/2 / m) F, in the same order, so
+// results are bit for bit the same. The first half-step also does the
+// neighbour lists' displacement test and clears force and torque for the
+// next force computation (one pass, not three). Each thread takes one
+// contiguous block of balls; the flags and the finiteness sum do not depend
+// on the order they are combined in.
+namespace {
+static_assert(sizeof(Vector3) == 3 * sizeof(double), "Vector3 columns are read as plain arrays of doubles");
+double* components(std::vector<Vector3>& column) { return column.empty() ? nullptr : column.front().data(); }
+const double* components(const std::vector<Vector3>& column) { return column.empty() ? nullptr : column.front().data(); }
+
+struct HalfStepFlags {
+  int outside = 0, moved = 0;
+  double zero_if_finite = 0.0;  // 0 x finite = 0; 0 x inf or NaN = NaN, which stays in the sum
+};
+
+std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
+  const auto thread = static_cast<std::size_t>(omp_get_thread_num()), threads = static_cast<std::size_t>(omp_get_num_threads());
+  return {n * thread / threads, n * (thread + 1) / threads};
+}
+
+HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, double dt, double* __restrict x,
+                               double* __restrict v, double* __restrict w, double* __restrict f, double* __restrict t,
+                               const double* __restrict inverse_mass, const double* __restrict inverse_inertia,
+                               const double* __restrict x0, double limit_squared, const Box* domain) {
+  HalfStepFlags flags;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double a = half * inverse_mass[i], b = half * inverse_inertia[i];
+    const std::size_t o = 3 * i;
+    for (std::size_t c = 0; c < 3; ++c) {
+      v[o + c] += a * f[o + c];
+      w[o + c] += b * t[o + c];
+      x[o + c] += dt * v[o + c];
+      f[o + c] = 0.0;
+      t[o + c] = 0.0;
+      flags.zero_if_finite += 0.0 * x[o + c] + 0.0 * w[o + c];
+    }
+    if (domain)
+      for (std::size_t c = 0; c < 3; ++c) flags.outside |= !(x[o + c] >= domain->low[c] && x[o + c] <= domain->high[c]);
+    if (x0) {
+      double displacement_squared = 0.0;
+      for (std::size_t c = 0; c < 3; ++c) displacement_squared += (x[o + c] - x0[o + c]) * (x[o + c] - x0[o + c]);
+      flags.moved |= displacement_squared > limit_squared;
+    }
   }
+  return flags;
+}
+
+double kick(std::size_t begin, std::size_t end, double half, const double* __restrict x, double* __restrict v,
+            double* __restrict w, const double* __restrict f, const double* __restrict t, const double* __restrict inverse_mass,
+            const double* __restrict inverse_inertia) {
+  double zero_if_finite = 0.0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const double a = half * inverse_mass[i], b = half * inverse_inertia[i];
+    const std::size_t o = 3 * i;
+    for (std::size_t c = 0; c < 3; ++c) {
+      v[o + c] += a * f[o + c];
+      w[o + c] += b * t[o + c];
+      zero_if_finite += 0.0 * v[o + c] + 0.0 * w[o + c] + 0.0 * x[o + c];
+    }
+  }
+  return zero_if_finite;
+}
+}  // namespace
+
+bool Simulation::first_half_step() {
+  const std::size_t n = particles_.size();
+  const double half = 0.5 * dt_, dt = dt_;
+  const Box* domain = settings_.domain ? &*settings_.domain : nullptr;
+  const std::vector<Vector3>& reference = search_.reference_positions();
+  const bool check_moved = reference.size() == n;
+  const double limit_squared = 0.25 * search_.skin() * search_.skin();
+  double* x = components(particles_.position);
+  double* v = components(particles_.velocity);
+  double* w = components(particles_.spin);
+  double* f = components(particles_.force);
+  double* t = components(particles_.torque);
+  const double* x0 = check_moved ? components(reference) : nullptr;
+  const double* inverse_mass = particles_.inverse_mass.data();
+  const double* inverse_inertia = particles_.inverse_inertia.data();
+  int outside = 0, moved = 0;
+  double zero_if_finite = 0.0;  // as in second_half_step: a NaN or Inf is reported before it spreads
+#pragma omp parallel reduction(| : outside, moved) reduction(+ : zero_if_finite) num_threads(thread_count_for(n))
+  {
+    const auto [begin, end] = thread_block(n);
+    const HalfStepFlags flags = kick_drift_clear(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, limit_squared, domain);
+    outside |= flags.outside;
+    moved |= flags.moved;
+    zero_if_finite += flags.zero_if_finite;
+  }
+  // Before the removal of balls outside the domain (a NaN position is outside every box) and
+  // before the contacts pass it to the neighbours: the ball named is the one that went wrong.
+  if (!(zero_if_finite == 0.0)) report_non_finite();
+  forces_cleared_ = true;
   if (outside) rebuild_requested_ = true;
+  return moved || !check_moved;
 }
 
 void Simulation::second_half_step() {
   const std::size_t n = particles_.size();
   const double half = 0.5 * dt_;
-  bool finite = true;
-#pragma omp parallel for schedule(static) reduction(&& : finite) num_threads(thread_count_for(n))
-  for (std::size_t i = 0; i < n; ++i) {
-    particles_.velocity[i] += half * particles_.inverse_mass[i] * particles_.force[i];
-    particles_.spin[i] += half * particles_.inverse_inertia[i] * particles_.torque[i];
-    finite = finite && particles_.velocity[i].allFinite() && particles_.spin[i].allFinite() && particles_.position[i].allFinite();
+  double* v = components(particles_.velocity);
+  double* w = components(particles_.spin);
+  const double* x = components(particles_.position);
+  const double* f = components(particles_.force);
+  const double* t = components(particles_.torque);
+  const double* inverse_mass = particles_.inverse_mass.data();
+  const double* inverse_inertia = particles_.inverse_inertia.data();
+  double zero_if_finite = 0.0;
+#pragma omp parallel reduction(+ : zero_if_finite) num_threads(thread_count_for(n))
+  {
+    const auto [begin, end] = thread_block(n);
+    zero_if_finite += kick(begin, end, half, x, v, w, f, t, inverse_mass, inverse_inertia);
   }
-  if (!finite) report_non_finite();
+  if (!(zero_if_finite == 0.0)) report_non_finite();
 }
 
 void Simulation::report_non_finite() const {
@@ -124,10 +219,10 @@ void Simulation::report_non_finite() const {
 }
 
 void Simulation::step(bool measure_energy) {
-  first_half_step();
+  const bool moved = first_half_step();
   time_ += dt_;
   remove_walls_due();
-  if (rebuild_requested_ || !pending_removals_.empty() || search_.needs_rebuild(particles_)) rebuild();
+  if (rebuild_requested_ || !pending_removals_.empty() || moved) rebuild();
   compute_forces(dt_, measure_energy);
   second_half_step();
   for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, dt_);

@@ -84,7 +84,7 @@ class Simulation {
 
  private:
   void compute_forces(double dt, bool measure_energy);
-  void first_half_step();
+  bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
   void second_half_step();
   void rebuild();
   void remove_walls_due();
@@ -100,6 +100,7 @@ class Simulation {
   double critical_dt_ = 0, dt_ = 0, time_ = 0;
   std::uint64_t steps_ = 0;
   bool rebuild_requested_ = false;
+  bool forces_cleared_ = false;  // first_half_step zeroed force and torque once it had used them
   std::vector<std::int64_t> pending_removals_;
   std::string pending_reason_;
   std::vector<RemovedBall> removed_;

@@ -6,6 +6,8 @@
 // captured (not printed) and appended to the IngestError, which names the file.
 #include "ingest/raster_probe.hpp"
 
+#include "ingest/gdal_support.hpp"
+
 #include <cpl_conv.h>
 #include <cpl_error.h>
 #include <gdal.h>
@@ -18,7 +20,6 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <mutex>
 #include <optional>
 #include <type_traits>
 #include <vector>
@@ -28,32 +29,10 @@ namespace talus::ingest {
 namespace {
 
 [[noreturn]] void fail(const std::string& path, const std::string& reason) {
-  throw IngestError(fmt::format("raster file '{}': {}", path, reason));
+  detail::fail("raster file", path, reason);
 }
 
-// GDAL's last error message of this thread, as " (GDAL: ...)" or "".
-std::string gdal_message() {
-  const std::string message = CPLGetLastErrorMsg();
-  return message.empty() ? std::string() : fmt::format(" (GDAL: {})", message);
-}
-
-// Silences GDAL's default stderr printing for the lifetime of the object, on
-// this thread only (GDAL keeps one error handler stack per thread).
-class QuietGdalErrors {
- public:
-  QuietGdalErrors() {
-    CPLPushErrorHandler(CPLQuietErrorHandler);
-    CPLErrorReset();
-  }
-  ~QuietGdalErrors() { CPLPopErrorHandler(); }
-  QuietGdalErrors(const QuietGdalErrors&) = delete;
-  QuietGdalErrors& operator=(const QuietGdalErrors&) = delete;
-};
-
-void register_gdal_drivers_once() {
-  static std::once_flag registered;
-  std::call_once(registered, [] { GDALAllRegister(); });
-}
+using detail::gdal_message;
 
 bool is_gdal_virtual_path(const std::string& path) { return path.rfind("/vsi", 0) == 0; }
 
@@ -179,8 +158,8 @@ void read_band_one(const std::string& path, GDALDataset& dataset, RasterInfo& in
 }  // namespace
 
 RasterInfo probe_raster(const std::string& path) {
-  register_gdal_drivers_once();
-  const QuietGdalErrors quiet;
+  detail::register_gdal_drivers_once();
+  const detail::QuietGdalErrors quiet;
   GDALDatasetUniquePtr dataset = open_raster(path);
 
   RasterInfo info;

@@ -4,7 +4,6 @@
 // raster_probe.cpp; this header needs nothing beyond the standard library.
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>

@@ -9,13 +9,13 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
 #include <charconv>
-#include <optional>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <vector>
 
 namespace talus::mesh::detail {

@@ -277,10 +277,10 @@ void check_writable(const std::string& path, const TriangleMesh& mesh) {
   }
 }
 
-// Writes through `path + ".tmp"` and renames on success; removes the
+// Writes through `path + ".partial"` and renames on success; removes the
 // temporary file and throws MeshError on any failure.
 void write_atomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
-  const std::string temporary_path = path + ".tmp";
+  const std::string temporary_path = path + ".partial";
   try {
     {
       std::ofstream stream(temporary_path, std::ios::binary | std::ios::trunc);

@@ -25,6 +25,9 @@ class MeshError : public std::runtime_error {
 // - STL stores every triangle's corners separately; corners with exactly equal
 //   coordinates are merged into one vertex, so neighbouring triangles share
 //   edge and vertex indices.
+// - Vertices no triangle uses are dropped. Otherwise PLY, OFF and OBJ keep
+//   their vertex order and indices; merged STL vertices are numbered in the
+//   order of their first use.
 // - Quadrilaterals are split into two triangles along the diagonal that lies
 //   inside the quad; polygons with more than four corners are refused.
 // Throws MeshError (naming the file) when the file is missing or unreadable,
@@ -35,14 +38,14 @@ class MeshError : public std::runtime_error {
 dem::TriangleMesh read_triangle_mesh(const std::string& path);
 
 // Writes a binary little-endian PLY (double-precision coordinates, as
-// ParaView and MeshLab read it). The file is written to `path + ".tmp"` and
+// ParaView and MeshLab read it). The file is written to `path + ".partial"` and
 // renamed to `path` only when complete. Throws MeshError naming the file.
 void write_ply(const dem::TriangleMesh& mesh, const std::string& path);
 
 // Writes an ASCII STL with one facet per triangle, its normal from the corner
 // order, coordinates with 17 significant digits (so reading back gives the
 // same doubles). `solid_name` must be one word (no white space) or empty.
-// Written to `path + ".tmp"` then renamed. Throws MeshError naming the file.
+// Written to `path + ".partial"` then renamed. Throws MeshError naming the file.
 void write_ascii_stl(const dem::TriangleMesh& mesh, const std::string& path,
                      const std::string& solid_name);
 

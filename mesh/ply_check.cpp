@@ -182,6 +182,10 @@ class BodyWalker {
       return length.value_or(0);
     }
     unsigned char bytes[4] = {};
+    if (type.bytes == 0 || type.bytes > sizeof bytes) {  // the header allows integer types only
+      stream_.setstate(std::ios::failbit);
+      return 0;
+    }
     stream_.read(reinterpret_cast<char*>(bytes), static_cast<std::streamsize>(type.bytes));
     std::uint64_t length = 0;
     for (std::uint64_t byte = 0; byte < type.bytes; ++byte) {

@@ -2,7 +2,6 @@
 # line. The only stage that uses all the others. CLI11 is included only by
 # cli.cpp (it is slow to compile). nlohmann::json reads run summaries for
 # `talus report`.
-find_package(nlohmann_json 3 REQUIRED)
 file(GLOB TALUS_PIPELINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM TALUS_PIPELINE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(talus_pipeline STATIC ${TALUS_PIPELINE_SOURCES})

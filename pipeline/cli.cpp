@@ -10,6 +10,7 @@
 #include "pipeline/errors.hpp"
 #include "pipeline/report.hpp"
 #include "pipeline/run.hpp"
+#include "pipeline/terrain_inputs.hpp"
 
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
@@ -68,7 +69,9 @@ void command_validate(const Arguments& arguments) {
   if (arguments.config.empty()) throw InputError("validate: CONFIG is required (unless --print-schema-markdown)");
   const SceneConfig config = load_scene_config(arguments.config, arguments.overrides);
   print_warnings(config);
-  std::cout << "OK: " << config.scene.name << '\n' << summarize(config) << '\n';
+  // A [terrain] scene's rasters and polygons are read and checked too.
+  const std::string terrain = config.terrain ? summarize_terrain(ingest_scene_terrain(config)) + '\n' : "";
+  std::cout << "OK: " << config.scene.name << '\n' << summarize(config) << '\n' << terrain;
 }
 
 void command_report(const Arguments& arguments) {

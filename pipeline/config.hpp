@@ -139,10 +139,17 @@ struct TerrainConfig {
   std::filesystem::path dtm;                          // absolute
   std::optional<std::filesystem::path> detachment;    // absolute
   std::optional<std::filesystem::path> release_area;  // absolute
+  std::optional<std::string> target_crs;              // EPSG code or WKT; absent: from the DTM
+  bool fill_nodata = false;
+  double release_threshold = 0.1;                     // m
+  double negative_thickness_tolerance = 0.01;         // m
 };
 
 struct WaterConfig {
   double level = 0.0;  // m
+  std::optional<std::filesystem::path> mask_polygon;  // absolute
+  std::optional<std::filesystem::path> mask_raster;   // absolute
+  std::optional<std::filesystem::path> bathymetry;    // absolute
 };
 
 struct ReleaseConfig {

@@ -40,9 +40,10 @@ class CrossChecker {
   }
   std::optional<double> number(std::string_view path) const { return toml::at_path(root_, path).value<double>(); }
   std::optional<std::string> text(std::string_view path) const { return toml::at_path(root_, path).value<std::string>(); }
+  // Entries of an array of tables; 0 when it is anything else (already reported).
   std::size_t count(std::string_view path) const {
     const toml::array* array = toml::at_path(root_, path).as_array();
-    return array ? array->size() : 0;
+    return array && array->is_array_of_tables() ? array->size() : 0;
   }
   bool has_walls() const { return count("wall") > 0 || root_.contains("terrain"); }
 

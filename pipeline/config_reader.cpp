@@ -105,6 +105,27 @@ WallConfig read_wall(const toml::table& table) {
   return wall;
 }
 
+TerrainConfig read_terrain(const toml::table& table) {
+  TerrainConfig terrain;
+  terrain.dtm = text(table, "dtm");
+  if (auto path = optional_text(table, "detachment")) terrain.detachment = *path;
+  if (auto path = optional_text(table, "release_area")) terrain.release_area = *path;
+  terrain.target_crs = optional_text(table, "target_crs");
+  terrain.fill_nodata = table.at("fill_nodata").value<bool>().value();
+  terrain.release_threshold = number(table, "release_threshold");
+  terrain.negative_thickness_tolerance = number(table, "negative_thickness_tolerance");
+  return terrain;
+}
+
+WaterConfig read_water(const toml::table& table) {
+  WaterConfig water;
+  water.level = number(table, "level");
+  if (auto path = optional_text(table, "mask_polygon")) water.mask_polygon = *path;
+  if (auto path = optional_text(table, "mask_raster")) water.mask_raster = *path;
+  if (auto path = optional_text(table, "bathymetry")) water.bathymetry = *path;
+  return water;
+}
+
 void read_scene_content(const toml::table& root, SceneConfig& config) {
   for (const auto* entry : entries(root, "ball")) {
     BallConfig ball{float3(*entry, "position"), float3(*entry, "velocity"), float3(*entry, "spin"),
@@ -113,13 +134,8 @@ void read_scene_content(const toml::table& root, SceneConfig& config) {
     config.balls.push_back(std::move(ball));
   }
   for (const auto* entry : entries(root, "wall")) config.walls.push_back(read_wall(*entry));
-  if (const auto* terrain = optional_table(root, "terrain")) {
-    TerrainConfig result{text(*terrain, "dtm"), std::nullopt, std::nullopt};
-    if (auto path = optional_text(*terrain, "detachment")) result.detachment = *path;
-    if (auto path = optional_text(*terrain, "release_area")) result.release_area = *path;
-    config.terrain = std::move(result);
-  }
-  if (const auto* water = optional_table(root, "water")) config.water = WaterConfig{number(*water, "level")};
+  if (const auto* terrain = optional_table(root, "terrain")) config.terrain = read_terrain(*terrain);
+  if (const auto* water = optional_table(root, "water")) config.water = read_water(*water);
   if (const auto* release = optional_table(root, "release")) {
     ReleaseConfig result{number(*release, "r_min"), number(*release, "r_max"),
                          release->at("ball_count").value<std::int64_t>().value(), text(*release, "material"), 0,

@@ -81,6 +81,11 @@ std::vector<TableSpec> general_tables() {
        .keys = {{.name = "skin", .type = Float, .unit = "m", .default_value = 0.1, .minimum = above(0),
                  .doc = "Absolute skin distance: pairs closer than r1 + r2 + skin are listed; the list "
                         "is rebuilt once a ball has moved skin/2."}}},
+  };
+}
+
+std::vector<TableSpec> material_and_contact_tables() {
+  return {
       {.path = "material", .presence = TablePresence::ArrayOfTables,
        .doc = "Ball materials; balls name one, the first is the default.",
        .keys = {{.name = "name", .type = String, .required = true, .doc = "Unique name balls refer to."},
@@ -177,12 +182,33 @@ std::vector<TableSpec> scene_content_tables() {
                  .doc = "The wall is deleted at this time (a release gate); absent = never."}}},
       {.path = "terrain", .presence = TablePresence::Optional,
        .doc = "Run-out scene: terrain and failure geometry (used by later stages).",
-       .keys = {{.name = "dtm", .type = InputFile, .required = true, .doc = "Digital terrain model raster."},
-                {.name = "detachment", .type = InputFile, .doc = "Surface of the detachment (failure) plane."},
-                {.name = "release_area", .type = InputFile, .doc = "Outline of the release area."}}},
+       .keys = {{.name = "dtm", .type = InputFile, .required = true,
+                 .doc = "Digital terrain model raster (any format GDAL reads; elevations in metres)."},
+                {.name = "detachment", .type = InputFile,
+                 .doc = "Raster of the detachment (sliding) surface under the unstable mass."},
+                {.name = "release_area", .type = InputFile,
+                 .doc = "Polygon of the release area (GeoPackage, Shapefile, GeoJSON, ...); absent: the cells "
+                        "where the detachment lies more than release_threshold below the DTM."},
+                {.name = "target_crs", .type = String,
+                 .doc = "Projected metric CRS all inputs are brought to (\"EPSG:32633\" or WKT); absent: the "
+                        "DTM's own if projected in metres, else the UTM zone of its centre."},
+                {.name = "fill_nodata", .type = Boolean, .default_value = false,
+                 .doc = "Fill nodata holes of the rasters (GDAL FillNodata) instead of refusing them."},
+                {.name = "release_threshold", .type = Float, .unit = "m", .default_value = 0.1,
+                 .minimum = at_least(0),
+                 .doc = "Derived release area: detachment at least this far below the DTM."},
+                {.name = "negative_thickness_tolerance", .type = Float, .unit = "m", .default_value = 0.01,
+                 .minimum = at_least(0),
+                 .doc = "Detachment above the DTM inside the release area by more than this is an error."}}},
       {.path = "water", .presence = TablePresence::Optional, .doc = "Run-out scene: still water body.",
        .keys = {{.name = "level", .type = Float, .unit = "m", .required = true,
-                 .doc = "Elevation of the still water surface."}}},
+                 .doc = "Elevation of the still water surface."},
+                {.name = "mask_polygon", .type = InputFile,
+                 .doc = "Polygon limiting the water body (any vector format GDAL reads)."},
+                {.name = "mask_raster", .type = InputFile,
+                 .doc = "Raster limiting the water body to its nonzero cells."},
+                {.name = "bathymetry", .type = InputFile,
+                 .doc = "Raster of the bed under the water, used where it has values (else the DTM)."}}},
       {.path = "release", .presence = TablePresence::Optional,
        .doc = "Run-out scene: the released rock mass as randomly sized balls.",
        .keys = {{.name = "r_min", .type = Float, .unit = "m", .required = true, .minimum = above(0),
@@ -222,7 +248,7 @@ std::vector<std::string> cross_check_texts() {
 
 Schema build_schema() {
   Schema result;
-  for (auto group : {general_tables(), effect_tables(), scene_content_tables()}) {
+  for (auto group : {general_tables(), material_and_contact_tables(), effect_tables(), scene_content_tables()}) {
     for (auto& table : group) result.tables.push_back(std::move(table));
   }
   result.cross_checks = cross_check_texts();

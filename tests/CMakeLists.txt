@@ -15,16 +15,22 @@ function(talus_stage_tests stage)
     TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TALUS_EXECUTABLE="$<TARGET_FILE:talus>")
   # One OpenMP thread per test: ctest -j2 already fills both cores; tests of
-  # threading set their thread count themselves.
-  catch_discover_tests(test_${stage} TEST_PREFIX "${stage}: " ADD_TAGS_AS_LABELS
-    DISCOVERY_MODE PRE_TEST PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+  # threading set their thread count themselves. Catch2 3.7's discovery has
+  # no tags-as-labels option, so each tag is discovered with its own label;
+  # a test carrying neither tag still runs, labelled "untagged".
+  foreach(speed fast slow)
+    catch_discover_tests(test_${stage} TEST_SPEC "[${speed}]" TEST_PREFIX "${stage}: " TEST_LIST test_${stage}_${speed}
+      DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${speed} ENVIRONMENT "OMP_NUM_THREADS=1")
+  endforeach()
+  catch_discover_tests(test_${stage} TEST_SPEC "~[fast]~[slow]" TEST_PREFIX "${stage}: " TEST_LIST test_${stage}_untagged
+    DISCOVERY_MODE PRE_TEST PROPERTIES LABELS untagged ENVIRONMENT "OMP_NUM_THREADS=1")
 endfunction()
 
 talus_stage_tests(dem talus_dem)
-talus_stage_tests(ingest talus_ingest)
+talus_stage_tests(ingest talus_ingest GDAL::GDAL)
 talus_stage_tests(mesh talus_mesh)
 talus_stage_tests(coupling talus_coupling)
-talus_stage_tests(pipeline talus_pipeline)
+talus_stage_tests(pipeline talus_pipeline nlohmann_json::nlohmann_json)
 foreach(stage pipeline)
   if(TARGET test_${stage})
     add_dependencies(test_${stage} talus)

@@ -9,6 +9,8 @@
 #include "dem/simulation.hpp"
 #include "dem/walls.hpp"
 
+#include <omp.h>
+
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -20,6 +22,20 @@
 namespace talus::dem::verification {
 
 inline constexpr double pi = std::numbers::pi;
+
+// One- and two-ball scenes run on one thread: their steps are a few
+// microseconds, and OpenMP barriers on a loaded machine would dominate
+// (measured: 100x slower with 2 threads under load). Restores the count.
+class SerialScope {
+ public:
+  SerialScope() : saved_(omp_get_max_threads()) { omp_set_num_threads(1); }
+  ~SerialScope() { omp_set_num_threads(saved_); }
+  SerialScope(const SerialScope&) = delete;
+  SerialScope& operator=(const SerialScope&) = delete;
+
+ private:
+  int saved_;
+};
 
 inline BallDefinition ball(const Vector3& position, const Vector3& velocity, double radius, double density = 2650.0,
                            const Vector3& spin = Vector3::Zero()) {

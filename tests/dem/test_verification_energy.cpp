@@ -1,10 +1,15 @@
 // Verification 7: energy conservation without dissipation. Velocity Verlet is
-// symplectic: with conservative forces (linear springs, no damping, no
-// friction) the energy error stays bounded and does not drift. Over 10^5
-// steps the ledger total (kinetic + potential + elastic + dissipated) stays
-// within 1e-4 of its start, relative to the energy that can move, E(0) less
-// the energy of all balls resting on the floor (sum m g r) - stricter than
-// relative to E(0) itself.
+// symplectic: with conservative forces (springs, no damping, no friction) the
+// energy error stays bounded instead of drifting. Over 10^5 steps the ledger
+// total (kinetic + potential + elastic + dissipated), sampled every 100 steps
+// in and out of contact, stays within 1e-4 of its start, relative to the
+// energy that can move: E(0) less the energy of all balls resting on the floor
+// (sum m g r), stricter than relative to E(0) itself.
+// In contact, Verlet's energy error oscillates with amplitude about
+// (omega dt)^2 / 4 of the contact's energy, and each contact onset (a kink in
+// the force law) adds a small random error; safety 0.05 (omega dt = 0.016 at
+// the wall) keeps both well below 1e-4. Hertz (E = 1e8 Pa, so that 10^5
+// Rayleigh-based steps span many bounces) at 0.015 of the Rayleigh step.
 #include "test_verification_common.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -42,7 +47,8 @@ Drift energy_drift(Simulation& sim, std::uint64_t steps, std::uint64_t every) {
 
 }  // namespace
 
-TEST_CASE("verification: undamped frictionless bouncing ball conserves energy within 1e-4 over 1e5 steps", "[verification][fast]") {
+TEST_CASE("verification: undamped frictionless bouncing ball conserves energy within 1e-4 over 1e5 steps", "[verification][slow]") {
+  const SerialScope serial;
   for (const char* normal_law : {"linear", "hertz"}) {
     const double r = 0.5;
     Particles p;
@@ -52,15 +58,17 @@ TEST_CASE("verification: undamped frictionless bouncing ball conserves energy wi
     cs.normal_law = normal_law;
     cs.tangential_law = "none";
     cs.ball_wall.normal_stiffness = 1e7;
+    cs.ball_ball.youngs_modulus = 1e8;  // the ball (hertz)
+    cs.ball_wall.youngs_modulus = 1e8;  // the wall (hertz)
     SimulationSettings s;
-    s.safety_factor = std::string(normal_law) == "hertz" ? 0.2 : 0.1;
+    s.safety_factor = std::string(normal_law) == "hertz" ? 0.015 : 0.05;
     Simulation sim(std::move(p), std::move(walls), cs, effects_of(gravity({0, 0, -g})), s);
     const Drift d = energy_drift(sim, 100000, 100);
     const double bounces = sim.time() / (2.0 * std::sqrt(2.0 * 1.0 / g));
     INFO(normal_law << ": worst energy error " << d.worst << " of " << d.scale << " J over " << sim.step_count() << " steps, "
                     << sim.time() << " s, about " << bounces << " bounces, " << d.contacts_seen << " steps in contact");
     UNSCOPED_INFO("energy bouncing " << normal_law << " worst=" << d.worst << " bounces=" << bounces);
-    CHECK(bounces > 50);
+    CHECK(bounces > 15);
     CHECK(d.worst < 1e-4);
   }
 }
@@ -85,7 +93,7 @@ TEST_CASE("verification: undamped frictionless pile of 40 balls in a box conserv
   cs.ball_ball.normal_stiffness = 2e7;
   cs.ball_wall.normal_stiffness = 1e7;
   SimulationSettings s;
-  s.safety_factor = 0.1;
+  s.safety_factor = 0.05;
   Simulation sim(std::move(p), std::move(walls), cs, effects_of(gravity({0, 0, -g})), s);
   const Drift d = energy_drift(sim, 100000, 100);
   const auto& tally = sim.last_step_tally();

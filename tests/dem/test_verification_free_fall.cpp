@@ -11,6 +11,7 @@ using namespace talus::dem;
 using namespace talus::dem::verification;
 
 TEST_CASE("verification: free fall matches the parabola to 1e-9 relative, no damping in flight", "[verification][fast]") {
+  const SerialScope serial;
   const Vector3 g(0.0, 0.0, -9.81);
   const Vector3 x0(3.0, -2.0, 150.0), v0(2.5, -1.0, 4.0), w0(0.3, -0.7, 1.1);
   Particles p;
@@ -36,9 +37,11 @@ TEST_CASE("verification: free fall matches the parabola to 1e-9 relative, no dam
     const Vector3 v_exact[2] = {v0 + g * t, g * t};
     const Vector3 start[2] = {x0, x1};
     for (int i = 0; i < 2; ++i) {
-      // Relative to the distance travelled (the scale of the motion), and to the speed.
+      // Position relative to the distance travelled (stricter than relative to |x|, 150 m here), once
+      // that is well above the rounding of x itself (from 0.1 s on); before, relative to |x|.
       const double travelled = (x_exact[i] - start[i]).norm();
-      worst_position = std::max(worst_position, (sim.particles().position[i] - x_exact[i]).norm() / travelled);
+      const double scale = n >= 100 ? travelled : x_exact[i].norm();
+      worst_position = std::max(worst_position, (sim.particles().position[i] - x_exact[i]).norm() / scale);
       worst_velocity = std::max(worst_velocity, (sim.particles().velocity[i] - v_exact[i]).norm() / v_exact[i].norm());
     }
     REQUIRE(sim.contact_model().wall_contacts().count[0] == 0);

@@ -45,7 +45,7 @@ InclineRun run_incline(double theta, double friction, double duration) {
   s.safety_factor = 0.1;
   Simulation sim(std::move(p), std::move(walls), cs, effects_of(gravity({0, 0, -g})), s);
 
-  // Least squares of s(t) and of the spin about the rolling axis against (1, t, t^2 / 2).
+  // Least squares of s(t) against (1, t, t^2 / 2) and of the spin about the rolling axis against (1, t).
   const int samples = 400;
   const auto steps = static_cast<std::uint64_t>(duration / sim.time_step());
   const std::uint64_t every = std::max<std::uint64_t>(1, steps / samples);
@@ -67,7 +67,8 @@ InclineRun run_incline(double theta, double friction, double duration) {
   distance.conservativeResize(row);
   spin.conservativeResize(row);
   out.acceleration = design.colPivHouseholderQr().solve(distance)[2];
-  out.spin_acceleration = design.colPivHouseholderQr().solve(spin)[2];
+  const Eigen::MatrixXd linear = design.leftCols(2);  // omega = omega0 + alpha t
+  out.spin_acceleration = linear.colPivHouseholderQr().solve(spin)[1];
   out.final_speed = sim.particles().velocity[0].dot(down_slope);
   out.final_spin = sim.particles().spin[0].dot(axis);
   return out;
@@ -77,6 +78,7 @@ InclineRun run_incline(double theta, double friction, double duration) {
 
 TEST_CASE("verification: ball on an incline rolls with a = 5/7 g sin(theta) when mu >= 2/7 tan(theta), within 1 %",
           "[verification][fast]") {
+  const SerialScope serial;
   const double g = 9.81, r = 0.5;
   for (const double degrees : {10.0, 30.0, 45.0}) {
     const double theta = degrees * pi / 180.0;
@@ -97,6 +99,7 @@ TEST_CASE("verification: ball on an incline rolls with a = 5/7 g sin(theta) when
 
 TEST_CASE("verification: ball on an incline slides with a = g (sin(theta) - mu cos(theta)) when mu < 2/7 tan(theta), within 1 %",
           "[verification][fast]") {
+  const SerialScope serial;
   const double g = 9.81, r = 0.5;
   for (const double degrees : {20.0, 30.0, 45.0}) {
     const double theta = degrees * pi / 180.0;

@@ -10,6 +10,12 @@
 // 7/2 mu (1 + e) v_n < v_t; then J_t = mu J_n (the friction force is mu F_n at
 // every instant, F_n >= 0 in no-tension mode and without a dashpot), so
 //   v_t' = v_t - mu (1 + e) v_n,  omega' = 5 mu (1 + e) v_n / (2 r).
+// Exact for beta = 0. With the dashpot (beta = 0.3, no tension) the normal
+// force jumps to C v_n at first touch while the tangential spring starts from
+// zero, so the contact sticks for t* = 2 beta mu (v_n / v_t) / omega_n before
+// it slips: a deficit in J_t of order t* / T_c = 2 beta mu v_n / (pi v_t)
+// (1.6 % of the contact at 30 degrees), a property of the compliant model and
+// below the tolerance.
 //
 // Sticking impacts (large mu), linear springs, beta = 0: the normal contact
 // lasts T_c = pi / omega_n, omega_n = sqrt(k_n / m). While stuck, the spring
@@ -67,6 +73,7 @@ Rebound oblique(double alpha, double friction, double ks, double beta, NormalDas
 
 TEST_CASE("verification: sliding oblique impacts: dv_t = mu (1+e) v_n, d_omega = 5 mu (1+e) v_n / (2 r) within 2 %",
           "[verification][fast]") {
+  const SerialScope serial;
   const double friction = 0.05;
   for (const double degrees : {30.0, 45.0, 60.0, 80.0})
     for (const double beta : {0.0, 0.3}) {
@@ -91,6 +98,7 @@ TEST_CASE("verification: sliding oblique impacts: dv_t = mu (1+e) v_n, d_omega =
 
 TEST_CASE("verification: sticking oblique impacts with k_s = k_n/14 leave rolling: v_t' = 5/7 v_t, omega' = v_t'/r within 2 %",
           "[verification][fast]") {
+  const SerialScope serial;
   const double friction = 50.0;
   for (const double degrees : {10.0, 30.0, 45.0, 60.0, 70.0}) {
     const double alpha = degrees * pi / 180.0;

@@ -28,7 +28,12 @@ using namespace talus::dem::verification;
 namespace {
 
 constexpr double radius = 0.5, density = 2650.0, stiffness = 1e7, speed = 1.0;
-constexpr double steps_per_contact = 2000.0;  // time step = undamped contact time / 2000
+// Time step = undamped contact time / 2000. In full mode the force is
+// discontinuous at separation (it is -C v_out when the overlap reaches zero),
+// so the measured e carries an error first order in dt, about 2 beta pi / N
+// of e for N steps per contact: measured at beta = 0.7, 2.6 % at N = 314
+// (safety 0.01 x sqrt(m/k)), 0.57 % at 1000, 0.22 % at 2000, 0.07 % at 8000.
+constexpr double steps_per_contact = 2000.0;
 
 double ball_mass() { return sphere_mass(radius, density); }
 
@@ -72,6 +77,7 @@ double full_mode_duration(double beta) { return pi / (std::sqrt(stiffness / ball
 
 TEST_CASE("verification: linear dashpot restitution e = exp(-pi beta/sqrt(1-beta^2)) within 1 %, duration within 2 % (full mode)",
           "[verification][fast]") {
+  const SerialScope serial;
   for (const double beta : {0.0, 0.1, 0.3, 0.5, 0.7}) {
     const double e_expected = std::exp(-pi * beta / std::sqrt(1.0 - beta * beta));
     CHECK(relative_error(restitution_from_damping_ratio(beta), e_expected) < 1e-12);
@@ -91,6 +97,7 @@ TEST_CASE("verification: linear dashpot restitution e = exp(-pi beta/sqrt(1-beta
 }
 
 TEST_CASE("verification: restitution given through damping_ratio_from_restitution is met within 1 %", "[verification][fast]") {
+  const SerialScope serial;
   for (const double e : {0.1, 0.25, 0.5, 0.75, 0.9, 1.0}) {
     const double beta = damping_ratio_from_restitution(e);
     CHECK(relative_error(restitution_from_damping_ratio(beta), e) < 1e-12);
@@ -105,6 +112,7 @@ TEST_CASE("verification: restitution given through damping_ratio_from_restitutio
 
 TEST_CASE("verification: no-tension dashpot: e(beta) recorded, monotonic decreasing and >= the full-mode value",
           "[verification][fast]") {
+  const SerialScope serial;
   const std::vector<double> betas{0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9};
   std::ostringstream table;
   table << "beta,e_full_analytic,e_full_wall,e_no_tension_wall,e_no_tension_ball_ball,contact_time_no_tension_wall_s\n";

@@ -23,6 +23,8 @@
 
 #include <catch2/catch_test_macros.hpp>
 
+#include <Eigen/Dense>
+
 using namespace talus::dem;
 using namespace talus::dem::verification;
 
@@ -39,8 +41,8 @@ double implied_deceleration(double r, double sag) {
 struct RollOut {
   double distance = 0;      // m, where the forward velocity first reaches zero (interpolated)
   double time = 0;          // s
-  double deceleration = 0;  // m/s^2, v0 / time
-  double max_slip = 0;      // m/s, largest contact-point slip velocity on the way
+  double deceleration = 0;  // m/s^2, least-squares slope of v(t) over the roll
+  double slipped = 0;       // J dissipated by Coulomb slip: 0 when the ball rolled throughout
   double energy_error = 0;  // |E_total(end) - E_total(0)| / E_kinetic(0)
   bool stopped = false;
 };
@@ -64,10 +66,14 @@ RollOut roll_out(double r, double sag, double v0) {
   double previous_x = sim.particles().position[0].x(), previous_v = sim.particles().velocity[0].x(),
          previous_t = sim.time();
   const auto limit = static_cast<std::uint64_t>(10.0 * v0 / implied_deceleration(r, sag) / sim.time_step());
+  std::vector<double> times, speeds;
   for (std::uint64_t n = 0; n < limit; ++n) {
-    sim.step(true);
+    sim.step(n % 20 == 0);
     const double x = sim.particles().position[0].x(), v = sim.particles().velocity[0].x(), t = sim.time();
-    out.max_slip = std::max(out.max_slip, std::abs(v - sim.particles().spin[0].y() * r));
+    if (n % 20 == 0) {
+      times.push_back(t);
+      speeds.push_back(v);
+    }
     if (v <= 0.0) {
       const double f = previous_v / (previous_v - v);
       out.distance = previous_x + f * (x - previous_x);
@@ -79,7 +85,17 @@ RollOut roll_out(double r, double sag, double v0) {
     previous_v = v;
     previous_t = t;
   }
-  out.deceleration = v0 / out.time;
+  // v(t) = v0 - a t: fitted over the middle 80 % of the roll (away from the start-up of the spring and the stop).
+  const std::size_t first = times.size() / 10, count = times.size() * 8 / 10;
+  Eigen::MatrixXd design(count, 2);
+  Eigen::VectorXd speed(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    design.row(static_cast<Eigen::Index>(k)) << 1.0, times[first + k];
+    speed[static_cast<Eigen::Index>(k)] = speeds[first + k];
+  }
+  out.deceleration = -design.colPivHouseholderQr().solve(speed)[1];
+  sim.step(true);
+  out.slipped = sim.energy().dissipated.at("slip");
   out.energy_error = std::abs(sim.energy().total() - e0) / kinetic0;
   return out;
 }
@@ -88,6 +104,7 @@ RollOut roll_out(double r, double sag, double v0) {
 
 TEST_CASE("verification: rolling resistance by sag: stopping distance v0^2 / (2 a), a = 2/7 g c_rr / (r_rr - 0.4 r), within 1 %",
           "[verification][fast]") {
+  const SerialScope serial;
   struct Case {
     double r, sag, v0;
   };
@@ -96,21 +113,22 @@ TEST_CASE("verification: rolling resistance by sag: stopping distance v0^2 / (2 
     const double expected = c.v0 * c.v0 / (2.0 * a);
     const RollOut run = roll_out(c.r, c.sag, c.v0);
     INFO("r = " << c.r << " m, sag = " << c.sag << " m, v0 = " << c.v0 << " m/s: stopped after " << run.distance << " m (expected "
-                << expected << "), deceleration " << run.deceleration << " (expected " << a << "), max slip " << run.max_slip
-                << " m/s, energy ledger error " << run.energy_error);
+                << expected << "), deceleration " << run.deceleration << " (expected " << a << "), slip dissipation " << run.slipped
+                << " J, energy ledger error " << run.energy_error);
     UNSCOPED_INFO("rolling resistance r=" << c.r << " sag=" << c.sag << " distance=" << run.distance << " expected=" << expected
                                           << " err=" << relative_error(run.distance, expected)
-                                          << " energy err=" << run.energy_error);
+                                          << " a err=" << relative_error(run.deceleration, a) << " energy err=" << run.energy_error);
     REQUIRE(run.stopped);
     CHECK(relative_error(run.distance, expected) < 0.01);
     CHECK(relative_error(run.deceleration, a) < 0.01);
-    CHECK(run.max_slip < 0.01 * c.v0);  // it rolled (the spring's elastic creep only)
+    CHECK(run.slipped == 0.0);          // it rolled: the friction limit was never reached
     CHECK(run.energy_error < 1e-3);     // the effect's dissipation is in the ledger
   }
 }
 
 TEST_CASE("verification: rolling resistance by sag: with one sag a 1.6 m ball rolls further than a 0.8 m one by the predicted ratio, within 1 %",
           "[verification][fast]") {
+  const SerialScope serial;
   const double sag = 0.25, v0 = 4.0;
   const RollOut small = roll_out(0.8, sag, v0), large = roll_out(1.6, sag, v0);
   REQUIRE(small.stopped);

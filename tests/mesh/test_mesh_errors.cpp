@@ -128,7 +128,7 @@ TEST_CASE("writing into a missing directory fails naming the file and leaves not
   CHECK_THAT(mesh_error_message([&] { talus::mesh::write_ply(mesh, path); }), ContainsSubstring(path));
   CHECK_THAT(mesh_error_message([&] { talus::mesh::write_ascii_stl(mesh, path + ".stl", "x"); }),
              ContainsSubstring(path));
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  CHECK_FALSE(std::filesystem::exists(path + ".partial"));
 }
 
 TEST_CASE("writers refuse meshes with indices out of range or non-finite coordinates", "[fast]") {

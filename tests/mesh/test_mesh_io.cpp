@@ -68,7 +68,7 @@ TEST_CASE("ASCII STL is written as named facets with unit normals", "[fast]") {
   CHECK_THAT(text, Catch::Matchers::ContainsSubstring("facet normal 0 0 1\n"));
   CHECK_THAT(text, Catch::Matchers::ContainsSubstring("vertex 2 0 0\n"));
   CHECK_THAT(text, Catch::Matchers::EndsWith("endsolid slope_7\n"));
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  CHECK_FALSE(std::filesystem::exists(path + ".partial"));
 
   const std::string unnamed_path = directory.file("unnamed.stl");
   talus::mesh::write_ascii_stl(flat, unnamed_path, "");
@@ -81,7 +81,7 @@ TEST_CASE("binary PLY round trip keeps vertices, triangles and normals exactly",
   const TriangleMesh original = talus::test::terrain_grid_mesh();
   const std::string path = directory.file("grid.ply");
   talus::mesh::write_ply(original, path);
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  CHECK_FALSE(std::filesystem::exists(path + ".partial"));
 
   // Header as ParaView and MeshLab expect it, with double coordinates (UTM
   // northings of ~9.1e6 m would lose ~1 m to float).
@@ -182,5 +182,5 @@ TEST_CASE("writing replaces an existing file and leaves no temporary file", "[fa
   const std::string path = directory.write("grid.ply", "stale content");
   talus::mesh::write_ply(talus::test::terrain_grid_mesh(), path);
   CHECK(read_triangle_mesh(path).triangle_count() == 8);
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  CHECK_FALSE(std::filesystem::exists(path + ".partial"));
 }
