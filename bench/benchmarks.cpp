@@ -30,6 +30,7 @@ void print_run(const TimedRun& run) {
               static_cast<unsigned long long>(run.rebuilds));
   std::printf("per step, mean: %.0f ball-ball contacts of %.0f listed pairs, %.0f ball-wall contacts\n", run.mean_ball_ball_contacts,
               run.mean_pairs, run.mean_ball_wall_contacts);
+  std::printf("end state: kinetic energy %.6g J, position checksum %.17g m\n", run.kinetic_energy, run.position_checksum);
   std::printf("cost: %.1f ns per particle-step\n", run.nanoseconds_per_particle_step());
   std::printf("particle-steps/s: %.4g\n", run.particle_steps_per_second());
 }
@@ -56,11 +57,12 @@ int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const B
 }
 
 // Cost per particle-step of the slope scene at several sizes (scales 0.2, 1,
-// 5 and 20: about 2k, 10k, 50k and 200k balls), 5,000 steps each unless
-// --steps is given; --scale S runs only the sizes up to S times the base.
+// 5 and 20: about 2k, 10k, 50k and 200k balls, the block grown in plan so
+// that each column of balls does the same), the same 10,000 steps for every
+// size unless --steps is given; --scale S runs only the sizes up to S.
 int run_sweep(const BenchmarkOptions& given) {
   BenchmarkOptions options = with_defaults(given);
-  if (options.steps <= 0) options.steps = 5000;
+  if (options.steps <= 0) options.steps = 10000;
   const double largest = given.scale > 1.0 ? given.scale : 20.0;
   std::printf("slope size sweep: %ld steps per size, threads %d, effects off: %s\n", options.steps, options.threads,
               disabled_list(options).c_str());
@@ -71,7 +73,9 @@ int run_sweep(const BenchmarkOptions& given) {
     if (scale > largest) break;
     BenchmarkOptions o = options;
     o.scale = scale;
-    const TimedRun run = time_scene(make_slope_scene(o, RollingModel::sag_effect), o);
+    Scene scene = make_slope_scene(o, RollingModel::sag_effect);
+    if (o.skin > 0.0) scene.settings.skin = o.skin;
+    const TimedRun run = time_scene(std::move(scene), o);
     const double cost = run.nanoseconds_per_particle_step();
     lowest_cost = lowest_cost == 0 ? cost : std::min(lowest_cost, cost);
     highest_cost = std::max(highest_cost, cost);

@@ -99,6 +99,10 @@ TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   run.seconds = seconds_since(start);
   run.particle_steps = particle_steps;
   run.balls_at_end = simulation.particles().size();
+  for (std::size_t i = 0; i < simulation.particles().size(); ++i) {
+    run.position_checksum += simulation.particles().position[i].sum();
+    run.kinetic_energy += 0.5 * simulation.particles().mass[i] * simulation.particles().velocity[i].squaredNorm();
+  }
   run.rebuilds = simulation.neighbour_search().rebuild_count() - rebuilds_before;
   if (scene.timed_steps > 0) {
     run.mean_ball_ball_contacts = ball_ball / static_cast<double>(scene.timed_steps);

@@ -50,16 +50,16 @@ double unit_random(std::uint64_t& state);
 
 // The slope: 30 degree plane 200 m long, 100 m wide (400 triangles) and a
 // flat run-out 100 m long (400 triangles), both as ASCII STL read back
-// through mesh/ (unless built without mesh IO); a block of about 10,000
-// balls times options.scale.
+// through mesh/ (unless built without mesh IO); a block of 10,362 balls,
+// about options.scale times that (in plan; the scene widened as needed).
 Scene make_slope_scene(const BenchmarkOptions& options, RollingModel rolling);
 // The pile: about 9,400 balls dropped into a 25 m x 25 m box of five planes,
 // settled 40,000 steps, then 20,000 steps timed.
 Scene make_pile_scene(const BenchmarkOptions& options, RollingModel rolling);
 
-// The two triangle meshes of the slope scene, built in code.
-dem::TriangleMesh slope_mesh();
-dem::TriangleMesh runout_mesh();
+// The two triangle meshes of the slope scene, built in code (width in m, y from 0).
+dem::TriangleMesh slope_mesh(double width = 100.0);
+dem::TriangleMesh runout_mesh(double width = 100.0);
 
 struct TimedRun {
   std::size_t balls_at_start = 0, balls_at_end = 0;
@@ -69,6 +69,8 @@ struct TimedRun {
   std::uint64_t rebuilds = 0;            // during the timed steps
   double mean_ball_ball_contacts = 0, mean_ball_wall_contacts = 0;  // per step, timed steps
   double mean_pairs = 0;                 // ball-ball pairs in the neighbour lists, per step
+  double position_checksum = 0;          // sum of all coordinates at the end: equal runs give equal sums
+  double kinetic_energy = 0;             // J, at the end
   double particle_steps_per_second() const { return particle_steps / seconds; }
   double nanoseconds_per_particle_step() const { return 1e9 * seconds / particle_steps; }
 };

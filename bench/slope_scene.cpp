@@ -9,8 +9,10 @@
 // Balls: the points of the simple-cubic lattice (1.25 i, 1.25 j, 1.25 k) with
 // x in [6, 54], y in [30, 70] and 0.7 to 9.4 m above the slope (distance
 // normal to it): 10,362 balls, radii uniform in [0.4, 0.6] m, 2650 kg/m^3.
-// options.scale s grows the block by cbrt(s) in every direction (the width
-// capped at 96 m, the rest shared by length and thickness).
+// options.scale s (the size sweep) grows the block in plan only, so that
+// every column of balls sees the same fall and the same contacts: its length
+// by min(sqrt(s), 2), its width by the rest, and the scene (both meshes,
+// still 400 triangles each) is widened to leave 30 m either side.
 #include "bench/scenes.hpp"
 
 #ifndef TALUS_BENCH_WITHOUT_MESH_IO
@@ -30,7 +32,7 @@ namespace talus::bench {
 
 namespace {
 constexpr double slope_angle = std::numbers::pi / 6.0;  // 30 degrees
-constexpr double slope_length = 200.0, scene_width = 100.0, runout_length = 100.0;
+constexpr double slope_length = 200.0, base_width = 100.0, runout_length = 100.0;
 constexpr double spacing = 1.25;
 
 // A grid of nx x ny quads, each split into two triangles counter-clockwise
@@ -65,8 +67,8 @@ dem::TriangleMesh through_stl(const dem::TriangleMesh& mesh, const std::filesyst
 }
 #endif
 
-std::vector<dem::TriangleMesh> scene_meshes() {
-  std::vector<dem::TriangleMesh> meshes{slope_mesh(), runout_mesh()};
+std::vector<dem::TriangleMesh> scene_meshes(double width) {
+  std::vector<dem::TriangleMesh> meshes{slope_mesh(width), runout_mesh(width)};
 #ifndef TALUS_BENCH_WITHOUT_MESH_IO
   static std::atomic<int> counter{0};
   const auto stamp = std::chrono::steady_clock::now().time_since_epoch().count();
@@ -86,15 +88,15 @@ std::vector<dem::TriangleMesh> scene_meshes() {
 }
 }  // namespace
 
-dem::TriangleMesh slope_mesh() {
-  return quad_grid(20, 10, [](double u, double v) {
+dem::TriangleMesh slope_mesh(double width) {
+  return quad_grid(20, 10, [width](double u, double v) {
     const double s = u * slope_length;
-    return dem::Vector3(s * std::cos(slope_angle), v * scene_width, slope_top() - s * std::sin(slope_angle));
+    return dem::Vector3(s * std::cos(slope_angle), v * width, slope_top() - s * std::sin(slope_angle));
   });
 }
 
-dem::TriangleMesh runout_mesh() {
-  return quad_grid(20, 10, [](double u, double v) { return dem::Vector3(slope_foot_x() + u * runout_length, v * scene_width, 0.0); });
+dem::TriangleMesh runout_mesh(double width) {
+  return quad_grid(20, 10, [width](double u, double v) { return dem::Vector3(slope_foot_x() + u * runout_length, v * width, 0.0); });
 }
 
 Scene make_slope_scene(const BenchmarkOptions& options, RollingModel rolling) {
@@ -102,18 +104,17 @@ Scene make_slope_scene(const BenchmarkOptions& options, RollingModel rolling) {
   Scene scene;
   scene.contact = bench_contact_setup(options, rolling);
   scene.effects = bench_effects(options, rolling);
-  const auto meshes = scene_meshes();
+  // The block grown in plan by the scale; the scene widened to hold it.
+  const double length_factor = std::min(std::sqrt(options.scale), 2.0);
+  const double width_factor = options.scale / length_factor;
+  const double block_width = 40.0 * width_factor;
+  const double width = std::max(base_width, block_width + 60.0);
+  const double x_low = 6.0, x_high = 6.0 + 48.0 * length_factor;
+  const double y_low = 0.5 * width - 0.5 * block_width, y_high = 0.5 * width + 0.5 * block_width;
+  const double d_low = 0.7, d_high = 9.4;
+  const auto meshes = scene_meshes(width);
   scene.walls.push_back(dem::make_mesh_wall("slope", meshes[0]));
   scene.walls.push_back(dem::make_mesh_wall("runout", meshes[1]));
-
-  // Block dimensions grown by cbrt(scale); the width stays within the slope.
-  const double grow = std::cbrt(options.scale);
-  const double width_factor = std::min(grow, 96.0 / 40.0);
-  const double other_factor = std::sqrt(options.scale / width_factor);
-  const double x_low = 6.0, x_high = 6.0 + 48.0 * other_factor;
-  const double y_low = 50.0 - 20.0 * width_factor, y_high = 50.0 + 20.0 * width_factor;
-  const double d_low = 0.7, d_high = 0.7 + 8.7 * other_factor;
-  if (x_high > slope_foot_x() - 5.0) throw std::invalid_argument("scale too large for the slope scene");
   const dem::Vector3 normal(std::sin(slope_angle), 0.0, std::cos(slope_angle));
   const dem::Vector3 top(0.0, 0.0, slope_top());
   const double tolerance = 1e-9;
@@ -140,11 +141,11 @@ Scene make_slope_scene(const BenchmarkOptions& options, RollingModel rolling) {
   }
   scene.settings.time_step = 1e-4;
   scene.settings.domain = dem::Box{dem::Vector3(-20.0, -20.0, -20.0),
-                                   dem::Vector3(slope_foot_x() + runout_length + 20.0, scene_width + 20.0, slope_top() + d_high + 50.0)};
+                                   dem::Vector3(slope_foot_x() + runout_length + 20.0, width + 20.0, slope_top() + d_high + 50.0)};
   scene.timed_steps = 20000;
   std::ostringstream description;
-  description << "slope: " << scene.particles.size() << " balls (r 0.4-0.6 m) on a 30 deg slope, 200 m x 100 m, "
-              << meshes[0].triangle_count() << " + " << meshes[1].triangle_count() << " STL triangles; dt 1e-4 s";
+  description << "slope: " << scene.particles.size() << " balls (r 0.4-0.6 m) on a 30 deg slope, 200 m long, " << width
+              << " m wide, " << meshes[0].triangle_count() << " + " << meshes[1].triangle_count() << " STL triangles; dt 1e-4 s";
   scene.description = description.str();
   return scene;
 }

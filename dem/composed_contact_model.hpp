@@ -58,6 +58,8 @@ class ComposedContactModel final : public ContactModel {
     std::vector<History> history(n);
     std::vector<std::uint8_t> touching(n, 0), lower_first(n, 0);
     std::vector<PairKey> keys(n);
+    // Each new pair looks up its own history: independent, so in parallel.
+#pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
     for (std::size_t k = 0; k < n; ++k) {
       const std::int64_t a = particles.id[static_cast<std::size_t>(search.pair_first()[k])];
       const std::int64_t b = particles.id[static_cast<std::size_t>(search.pair_second()[k])];
@@ -180,6 +182,7 @@ class ComposedContactModel final : public ContactModel {
   WallContactTable walls_;
   std::vector<History> wall_history_;
   std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;
+  int buffered_threads_ = 1;  // threads whose ball-ball buffers compute_ball_wall still has to add
 };
 
 }  // namespace talus::dem

@@ -92,18 +92,9 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
     slip += local.slip;
     rolling_slip += local.rolling_slip;
   }
-  if (threads > 1) {
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < n; ++i)
-      for (int t = 1; t < threads; ++t) {
-        auto& f = force_buffers_[static_cast<std::size_t>(t)][i];
-        auto& m = torque_buffers_[static_cast<std::size_t>(t)][i];
-        p.force[i] += f;
-        p.torque[i] += m;
-        f.setZero();
-        m.setZero();
-      }
-  }
+  // The buffers of threads 1.. are added into the particles ball by ball at
+  // the start of compute_ball_wall's loop over the balls (one pass, not two).
+  buffered_threads_ = threads;
   tally.dissipation.normal_damping += normal_damping;
   tally.dissipation.shear_damping += shear_damping;
   tally.dissipation.slip += slip;
@@ -219,8 +210,25 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
   {
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
     DissipationTally local;
-#pragma omp for schedule(static)
+    const auto buffered = static_cast<std::size_t>(buffered_threads_);
+    // Chunks dealt round robin: balls touching walls (the bottom layers) are spread over the threads.
+#pragma omp for schedule(static, 256)
     for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t t = 1; t < buffered; ++t) {  // ball-ball forces of the other threads, in thread order
+        Vector3& f = force_buffers_[t][i];
+        Vector3& m = torque_buffers_[t][i];
+        p.force[i] += f;
+        p.torque[i] += m;
+        f.setZero();
+        m.setZero();
+      }
+      // The wall records and histories of the few balls near walls are scattered in memory:
+      // fetch those of a ball a few places ahead while this one is worked on.
+      constexpr std::size_t ahead = 8;
+      if (i + ahead < n && (!search.wall_candidates(i + ahead).empty() || walls_.count[i + ahead] != 0)) {
+        __builtin_prefetch(&walls_.records[(i + ahead) * K]);
+        __builtin_prefetch(&wall_history_[(i + ahead) * K]);
+      }
       if (search.wall_candidates(i).empty() && walls_.count[i] == 0) continue;
       ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, local, elastic, contacts, overflow);
     }
@@ -229,6 +237,7 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
     slip += local.slip;
     rolling_slip += local.rolling_slip;
   }
+  buffered_threads_ = 1;
   if (overflow > 0)
     throw std::runtime_error(std::to_string(overflow) + " ball(s) touch more than " + std::to_string(K) +
                              " wall patches at once; the wall mesh is degenerate or a ball is far inside it");

@@ -84,38 +84,61 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
     std::vector<std::int32_t> cursor(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) cell_balls_[static_cast<std::size_t>(cursor[ball_cell[i]]++)] = static_cast<std::int32_t>(i);
   }
+  // The balls' positions and radii copied in cell order: the cells x = lo..hi
+  // of one (y, z) row are then one contiguous run, read straight through.
+  // Pairs come out in the same order as cell by cell, ball by ball.
+  cell_sorted_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto j = static_cast<std::size_t>(cell_balls_[k]);
+    const Vector3& q = particles.position[j];
+    cell_sorted_[k] = {q.x(), q.y(), q.z(), particles.radius[j]};
+  }
   const int threads = thread_count_for(n);
-  std::vector<std::vector<std::int32_t>> firsts(static_cast<std::size_t>(threads)), seconds(static_cast<std::size_t>(threads));
+  thread_firsts_.resize(std::max<std::size_t>(thread_firsts_.size(), static_cast<std::size_t>(threads)));
+  thread_seconds_.resize(thread_firsts_.size());
+  const std::array<double, 4>* sorted = cell_sorted_.data();
+  const std::int32_t* sorted_index = cell_balls_.data();
+  const std::int32_t* start = cell_start_.data();
+  const double skin = skin_;
 #pragma omp parallel num_threads(threads)
   {
-    auto& first = firsts[static_cast<std::size_t>(omp_get_thread_num())];
-    auto& second = seconds[static_cast<std::size_t>(omp_get_thread_num())];
+    auto& first = thread_firsts_[static_cast<std::size_t>(omp_get_thread_num())];
+    auto& second = thread_seconds_[static_cast<std::size_t>(omp_get_thread_num())];
+    first.clear();
+    second.clear();
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       const Vector3& p = particles.position[i];
+      const double px = p.x(), py = p.y(), pz = p.z();
       const double ri = particles.radius[i];
-      const double reach = 2.0 * ri + skin_;  // partners are no larger than ball i
+      const double reach = 2.0 * ri + skin;  // partners are no larger than ball i
       std::int64_t lo[3], hi[3];
       for (int a = 0; a < 3; ++a) {
         lo[a] = grid.cell(p - Vector3::Constant(reach), a);
         hi[a] = grid.cell(p + Vector3::Constant(reach), a);
       }
       for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
-        for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
-          for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
-            const std::size_t c = grid.flat(x, y, z);
-            for (std::int32_t k = cell_start_[c]; k < cell_start_[c + 1]; ++k) {
-              const auto j = static_cast<std::size_t>(cell_balls_[static_cast<std::size_t>(k)]);
-              const double rj = particles.radius[j];
-              if (rj > ri || (rj == ri && j <= i)) continue;
-              const double cutoff = ri + rj + skin_;
-              if ((particles.position[j] - p).squaredNorm() >= cutoff * cutoff) continue;
-              first.push_back(static_cast<std::int32_t>(i));
-              second.push_back(static_cast<std::int32_t>(j));
-            }
+        for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
+          const std::int32_t row_end = start[grid.flat(hi[0], y, z) + 1];
+          for (std::int32_t k = start[grid.flat(lo[0], y, z)]; k < row_end; ++k) {
+            const std::array<double, 4>& b = sorted[k];
+            const double rj = b[3];
+            const auto j = static_cast<std::size_t>(sorted_index[k]);
+            const double cutoff = ri + rj + skin;
+            const double dx = b[0] - px, dy = b[1] - py, dz = b[2] - pz;
+            // Ball j no larger than i (ties by index), and within reach: evaluated without branches,
+            // since random radii make the first test a coin toss for the branch predictor.
+            const bool partner = (rj < ri) | ((rj == ri) & (j > i));
+            const bool near = dx * dx + dy * dy + dz * dz < cutoff * cutoff;
+            if (!(partner & near)) continue;
+            first.push_back(static_cast<std::int32_t>(i));
+            second.push_back(static_cast<std::int32_t>(j));
           }
+        }
     }
   }
+  auto& firsts = thread_firsts_;
+  auto& seconds = thread_seconds_;
   for (int t = 0; t < threads; ++t) {
     pair_first_.insert(pair_first_.end(), firsts[static_cast<std::size_t>(t)].begin(), firsts[static_cast<std::size_t>(t)].end());
     pair_second_.insert(pair_second_.end(), seconds[static_cast<std::size_t>(t)].begin(), seconds[static_cast<std::size_t>(t)].end());
@@ -147,8 +170,13 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
         wall.mesh->index().query(p - Vector3::Constant(reach), p + Vector3::Constant(reach), triangles);
         std::sort(triangles.begin(), triangles.end());
         triangles.erase(std::unique(triangles.begin(), triangles.end()), triangles.end());
-        for (const std::int32_t t : triangles)
+        for (const std::int32_t t : triangles) {
+          // The distance to the triangle's plane is a lower bound of the distance to the triangle: a
+          // triangle whose plane is out of reach (with a margin far above rounding) is not a candidate.
+          const double plane_distance = std::abs((p - wall.mesh->mesh().vertex(static_cast<std::size_t>(t), 0)).dot(wall.mesh->normal(static_cast<std::size_t>(t))));
+          if (plane_distance >= reach * (1.0 + 1e-12)) continue;
           if (distance_to_triangle(*wall.mesh, t, p) < reach) out.push_back({static_cast<std::int32_t>(w), t});
+        }
       }
       counts[i + 1] = static_cast<std::int32_t>(out.size() - before);
     }

@@ -9,6 +9,7 @@
 #include "dem/particles.hpp"
 #include "dem/walls.hpp"
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -53,6 +54,8 @@ class NeighbourSearch {
   std::vector<std::int32_t> wall_offsets_;
   std::vector<WallCandidate> wall_candidates_;
   std::vector<std::int32_t> cell_start_, cell_balls_;
+  std::vector<std::array<double, 4>> cell_sorted_;              // x, y, z, radius of the balls in cell order
+  std::vector<std::vector<std::int32_t>> thread_firsts_, thread_seconds_;  // per-thread pair lists, kept between rebuilds
   std::uint64_t rebuild_count_ = 0;
 };
 

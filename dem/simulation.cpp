@@ -97,9 +97,17 @@ static_assert(sizeof(Vector3) == 3 * sizeof(double), "Vector3 columns are read a
 double* components(std::vector<Vector3>& column) { return column.empty() ? nullptr : column.front().data(); }
 const double* components(const std::vector<Vector3>& column) { return column.empty() ? nullptr : column.front().data(); }
 
+// What a thread's block of balls tells after a half-step: the box around
+// its positions (for the domain test), the largest squared displacement
+// since the neighbour lists were built, and sums of the new coordinates and
+// velocities, finite exactly when every term is (short of overflow beyond
+// 1e308). Running minima, maxima and sums, not per-ball branches, keep the
+// loops short.
 struct HalfStepFlags {
-  int outside = 0, moved = 0;
-  double zero_if_finite = 0.0;  // 0 x finite = 0; 0 x inf or NaN = NaN, which stays in the sum
+  double low[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, high[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  double largest_displacement_squared = 0.0;
+  double sum[3] = {0.0, 0.0, 0.0};
+  bool finite() const { return std::isfinite(sum[0] + sum[1] + sum[2]); }
 };
 
 std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
@@ -107,47 +115,51 @@ std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
   return {n * thread / threads, n * (thread + 1) / threads};
 }
 
+template <bool Displacement>
 HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, double dt, double* __restrict x,
                                double* __restrict v, double* __restrict w, double* __restrict f, double* __restrict t,
                                const double* __restrict inverse_mass, const double* __restrict inverse_inertia,
-                               const double* __restrict x0, double limit_squared, const Box* domain) {
+                               const double* __restrict x0) {
   HalfStepFlags flags;
   for (std::size_t i = begin; i < end; ++i) {
     const double a = half * inverse_mass[i], b = half * inverse_inertia[i];
     const std::size_t o = 3 * i;
+    double displacement_squared = 0.0;
     for (std::size_t c = 0; c < 3; ++c) {
-      v[o + c] += a * f[o + c];
-      w[o + c] += b * t[o + c];
-      x[o + c] += dt * v[o + c];
+      const double velocity = v[o + c] + a * f[o + c];
+      const double spin = w[o + c] + b * t[o + c];
+      const double position = x[o + c] + dt * velocity;
+      v[o + c] = velocity;
+      w[o + c] = spin;
+      x[o + c] = position;
       f[o + c] = 0.0;
       t[o + c] = 0.0;
-      flags.zero_if_finite += 0.0 * x[o + c] + 0.0 * w[o + c];
+      flags.low[c] = std::min(flags.low[c], position);
+      flags.high[c] = std::max(flags.high[c], position);
+      flags.sum[c] += position + spin;
+      if constexpr (Displacement) displacement_squared += (position - x0[o + c]) * (position - x0[o + c]);
     }
-    if (domain)
-      for (std::size_t c = 0; c < 3; ++c) flags.outside |= !(x[o + c] >= domain->low[c] && x[o + c] <= domain->high[c]);
-    if (x0) {
-      double displacement_squared = 0.0;
-      for (std::size_t c = 0; c < 3; ++c) displacement_squared += (x[o + c] - x0[o + c]) * (x[o + c] - x0[o + c]);
-      flags.moved |= displacement_squared > limit_squared;
-    }
+    if constexpr (Displacement) flags.largest_displacement_squared = std::max(flags.largest_displacement_squared, displacement_squared);
   }
   return flags;
 }
 
-double kick(std::size_t begin, std::size_t end, double half, const double* __restrict x, double* __restrict v,
-            double* __restrict w, const double* __restrict f, const double* __restrict t, const double* __restrict inverse_mass,
+double kick(std::size_t begin, std::size_t end, double half, double* __restrict v, double* __restrict w,
+            const double* __restrict f, const double* __restrict t, const double* __restrict inverse_mass,
             const double* __restrict inverse_inertia) {
-  double zero_if_finite = 0.0;
+  double sum[3] = {0.0, 0.0, 0.0};  // finite exactly when every velocity and spin is (positions: first half-step)
   for (std::size_t i = begin; i < end; ++i) {
     const double a = half * inverse_mass[i], b = half * inverse_inertia[i];
     const std::size_t o = 3 * i;
     for (std::size_t c = 0; c < 3; ++c) {
-      v[o + c] += a * f[o + c];
-      w[o + c] += b * t[o + c];
-      zero_if_finite += 0.0 * v[o + c] + 0.0 * w[o + c] + 0.0 * x[o + c];
+      const double velocity = v[o + c] + a * f[o + c];
+      const double spin = w[o + c] + b * t[o + c];
+      v[o + c] = velocity;
+      w[o + c] = spin;
+      sum[c] += velocity + spin;
     }
   }
-  return zero_if_finite;
+  return sum[0] + sum[1] + sum[2];
 }
 }  // namespace
 
@@ -166,21 +178,33 @@ bool Simulation::first_half_step() {
   const double* x0 = check_moved ? components(reference) : nullptr;
   const double* inverse_mass = particles_.inverse_mass.data();
   const double* inverse_inertia = particles_.inverse_inertia.data();
-  int outside = 0, moved = 0;
-  double zero_if_finite = 0.0;  // as in second_half_step: a NaN or Inf is reported before it spreads
-#pragma omp parallel reduction(| : outside, moved) reduction(+ : zero_if_finite) num_threads(thread_count_for(n))
+  double low[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, high[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  double largest = 0.0;
+  bool finite = true;
+#pragma omp parallel num_threads(thread_count_for(n))
   {
     const auto [begin, end] = thread_block(n);
-    const HalfStepFlags flags = kick_drift_clear(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, limit_squared, domain);
-    outside |= flags.outside;
-    moved |= flags.moved;
-    zero_if_finite += flags.zero_if_finite;
+    const HalfStepFlags flags = check_moved
+                                    ? kick_drift_clear<true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0)
+                                    : kick_drift_clear<false>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0);
+#pragma omp critical(talus_half_step)
+    {
+      for (int c = 0; c < 3; ++c) {
+        low[c] = std::min(low[c], flags.low[c]);
+        high[c] = std::max(high[c], flags.high[c]);
+      }
+      largest = std::max(largest, flags.largest_displacement_squared);
+      finite = finite && flags.finite();
+    }
   }
   // Before the removal of balls outside the domain (a NaN position is outside every box) and
   // before the contacts pass it to the neighbours: the ball named is the one that went wrong.
-  if (!(zero_if_finite == 0.0)) report_non_finite();
+  if (!finite) report_non_finite();
   forces_cleared_ = true;
-  if (outside) rebuild_requested_ = true;
+  if (domain && n > 0)
+    for (int c = 0; c < 3; ++c)
+      if (!(low[c] >= domain->low[c] && high[c] <= domain->high[c])) rebuild_requested_ = true;
+  const bool moved = largest > limit_squared;
   return moved || !check_moved;
 }
 
@@ -189,18 +213,17 @@ void Simulation::second_half_step() {
   const double half = 0.5 * dt_;
   double* v = components(particles_.velocity);
   double* w = components(particles_.spin);
-  const double* x = components(particles_.position);
   const double* f = components(particles_.force);
   const double* t = components(particles_.torque);
   const double* inverse_mass = particles_.inverse_mass.data();
   const double* inverse_inertia = particles_.inverse_inertia.data();
-  double zero_if_finite = 0.0;
-#pragma omp parallel reduction(+ : zero_if_finite) num_threads(thread_count_for(n))
+  bool finite = true;
+#pragma omp parallel reduction(&& : finite) num_threads(thread_count_for(n))
   {
     const auto [begin, end] = thread_block(n);
-    zero_if_finite += kick(begin, end, half, x, v, w, f, t, inverse_mass, inverse_inertia);
+    finite = std::isfinite(kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
   }
-  if (!(zero_if_finite == 0.0)) report_non_finite();
+  if (!finite) report_non_finite();
 }
 
 void Simulation::report_non_finite() const {

@@ -73,6 +73,9 @@ TEST_CASE("the wedge between two planes inside a rectangular release polygon has
   CHECK(inputs.release->cell_count == 8000);  // 100 x 80 cell centres inside
   CHECK_THAT(inputs.release->area, WithinRel(area, 1e-12));
   CHECK_THAT(inputs.release->volume, WithinRel(analytic_volume, 0.005));
+  // Exactly, the cell-centre rule takes centres u 51 ... 249, v 41 ... 199
+  // (centroid u 150, v 120): 8000 cells × 4 m² × 31 m = 992000 m³ (-0.27 %).
+  CHECK_THAT(inputs.release->volume, WithinRel(992000.0, 1e-6));
   CHECK_THAT(inputs.release->minimum_thickness, WithinAbs(10.0 + 0.1 * 51.0 + 0.05 * 41.0, 1e-3));
   CHECK_THAT(inputs.release->maximum_thickness, WithinAbs(10.0 + 0.1 * 249.0 + 0.05 * 199.0, 1e-3));
   CHECK_THAT(inputs.release->mean_thickness, WithinRel(inputs.release->volume / area, 1e-12));

@@ -140,3 +140,25 @@ TEST_CASE("talus bench with an unknown benchmark exits with 2", "[fast]") {
   CHECK(result.exit_code == 2);
   CHECK(contains(result.output, "no_such_benchmark"));
 }
+
+TEST_CASE("talus validate reads a [terrain] scene's rasters, and a corrupt DTM exits with 2", "[fast]") {
+  ScratchDirectory scratch;
+  const std::filesystem::path olinda = std::filesystem::path(TALUS_TEST_DATA_DIR) / "olinda_dem_utm25s.tif";
+  std::filesystem::copy_file(olinda, scratch.path() / "dtm.tif");
+  const auto file = scratch.write("scene.toml", minimal_scene() + "\n[terrain]\ndtm = \"dtm.tif\"\n\n[water]\nlevel = 0.0\n");
+  const auto result = run_talus("validate '" + file.string() + "'");
+  INFO(result.output);
+  CHECK(result.exit_code == 0);
+  // 111 x 111 cells of 90 m; 2055 of them at or below 0 m (the sea).
+  CHECK(contains(result.output, "terrain: 111 x 111 cells of 89.99 m x 89.99 m in UTM Zone 25, Southern Hemisphere"));
+  CHECK(contains(result.output, "water at 0 m on 2055 cells"));
+
+  std::filesystem::permissions(scratch.path() / "dtm.tif", std::filesystem::perms::owner_write,
+                               std::filesystem::perm_options::add);
+  std::filesystem::resize_file(scratch.path() / "dtm.tif", 25000);  // of 49922 bytes: cut in the cells
+  const auto broken = run_talus("validate '" + file.string() + "'");
+  INFO(broken.output);
+  CHECK(broken.exit_code == 2);
+  CHECK(contains(broken.output, (scratch.path() / "dtm.tif").string()));
+  CHECK(contains(broken.output, "truncated"));
+}
