@@ -36,3 +36,9 @@ foreach(stage pipeline)
     add_dependencies(test_${stage} talus)
   endif()
 endforeach()
+
+# The layering rules (dem/ depends on Eigen and OpenMP only, GDAL/CGAL/NetCDF
+# inside their stage's .cpp files), checked on the sources.
+add_test(NAME "checks: stage dependency rules" COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/checks/stage_dependencies.cmake)
+set_tests_properties("checks: stage dependency rules" PROPERTIES LABELS fast)
