@@ -10,6 +10,7 @@ function(talus_stage_tests stage)
   endif()
   add_executable(test_${stage} ${sources})
   target_link_libraries(test_${stage} PRIVATE Catch2::Catch2WithMain ${ARGN})
+  target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${stage} PRIVATE
     TALUS_TEST_DATA_DIR="${TALUS_TEST_DATA_DIR}"
     TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

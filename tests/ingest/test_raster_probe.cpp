@@ -3,7 +3,7 @@
 // .prj CRS file) whose every cell is known, and broken copies of the real
 // GeoTIFF. Every refusal must name the file.
 #include "ingest/raster_probe.hpp"
-#include "scratch_directory.hpp"
+#include "support/scratch_directory.hpp"
 
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/generators/catch_generators.hpp>

@@ -4,7 +4,7 @@
 // geographic coordinates reprojected to UTM, and the real coastal DTM of
 // Olinda with its shoreline. Tolerances are stated beside each check.
 #include "ingest/terrain_ingest.hpp"
-#include "scratch_directory.hpp"
+#include "support/scratch_directory.hpp"
 #include "synthetic_inputs.hpp"
 
 #include <catch2/catch_test_macros.hpp>

@@ -4,7 +4,7 @@
 // option that removes them), a release polygon outside the raster, a
 // detachment above the terrain, an area of interest outside the raster.
 #include "ingest/terrain_ingest.hpp"
-#include "scratch_directory.hpp"
+#include "support/scratch_directory.hpp"
 #include "synthetic_inputs.hpp"
 
 #include <catch2/catch_test_macros.hpp>

@@ -2,7 +2,7 @@
 // same triangles, shared vertices and normals, in every supported format.
 #include "known_meshes.hpp"
 #include "mesh/mesh_io.hpp"
-#include "scratch_directory.hpp"
+#include "support/scratch_directory.hpp"
 
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/generators/catch_generators.hpp>

@@ -5,7 +5,7 @@
 #include "ingest/terrain_ingest.hpp"
 #include "mesh/mesh_io.hpp"
 #include "mesh/terrain_mesh.hpp"
-#include "scratch_directory.hpp"
+#include "support/scratch_directory.hpp"
 #include "synthetic_grids.hpp"
 
 #include <catch2/catch_test_macros.hpp>
