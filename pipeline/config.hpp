@@ -143,6 +143,7 @@ struct TerrainConfig {
   bool fill_nodata = false;
   double release_threshold = 0.1;                     // m
   double negative_thickness_tolerance = 0.01;         // m
+  double mesh_tolerance = 0.5;                        // m, vertical error of the sliding-surface TIN; 0: full resolution
 };
 
 struct WaterConfig {

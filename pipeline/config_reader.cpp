@@ -114,6 +114,7 @@ TerrainConfig read_terrain(const toml::table& table) {
   terrain.fill_nodata = table.at("fill_nodata").value<bool>().value();
   terrain.release_threshold = number(table, "release_threshold");
   terrain.negative_thickness_tolerance = number(table, "negative_thickness_tolerance");
+  terrain.mesh_tolerance = number(table, "mesh_tolerance");
   return terrain;
 }
 

@@ -199,7 +199,11 @@ std::vector<TableSpec> scene_content_tables() {
                  .doc = "Derived release area: detachment at least this far below the DTM."},
                 {.name = "negative_thickness_tolerance", .type = Float, .unit = "m", .default_value = 0.01,
                  .minimum = at_least(0),
-                 .doc = "Detachment above the DTM inside the release area by more than this is an error."}}},
+                 .doc = "Detachment above the DTM inside the release area by more than this is an error."},
+                {.name = "mesh_tolerance", .type = Float, .unit = "m", .default_value = 0.5,
+                 .minimum = at_least(0),
+                 .doc = "Vertical error bound of the sliding-surface wall mesh (greedy TIN); 0: full raster "
+                        "resolution. The release area is always meshed at full resolution."}}},
       {.path = "water", .presence = TablePresence::Optional, .doc = "Run-out scene: still water body.",
        .keys = {{.name = "level", .type = Float, .unit = "m", .required = true,
                  .doc = "Elevation of the still water surface."},

@@ -2,6 +2,9 @@
 #include "pipeline/scene_builder.hpp"
 
 #include "mesh/mesh_io.hpp"
+#include "pipeline/terrain_scene.hpp"
+
+#include <spdlog/spdlog.h>
 
 #include <fmt/format.h>
 
@@ -123,10 +126,8 @@ dem::ContactSetup contact_setup_from(const SceneConfig& config) {
 }
 
 std::unique_ptr<dem::Simulation> build_simulation(const SceneConfig& config, int threads) {
-  if (config.terrain || config.release)
-    throw InputError(fmt::format("{}: terrain-driven scenes ([terrain], [release]) need the ingest and mesh stages, "
-                                 "which are not implemented yet; use [[ball]] and [[wall]]",
-                                 config.source_file.string()));
+  if (config.release && !config.terrain)
+    throw InputError(fmt::format("{}: [release] needs a [terrain] table (dtm, detachment)", config.source_file.string()));
   dem::SimulationSettings settings;
   settings.safety_factor = config.time.safety_factor;
   settings.skin = config.neighbour.skin;
@@ -134,6 +135,13 @@ std::unique_ptr<dem::Simulation> build_simulation(const SceneConfig& config, int
   if (config.domain) settings.domain = dem::Box{vector_of(config.domain->min), vector_of(config.domain->max)};
   auto particles = particles_from(config);
   auto walls = walls_from(config);
+  if (config.terrain) {
+    TerrainScene terrain = build_terrain_scene(config, threads);
+    for (const auto& line : terrain.report_lines) spdlog::info("{}", line);
+    for (const auto& ball : terrain.balls) particles.add(ball);
+    for (auto& wall : terrain.walls) walls.push_back(std::move(wall));
+    if (!config.domain) settings.domain = terrain.domain;
+  }
   const dem::ContactSetup setup = contact_setup_from(config);
   auto effects = effects_from(config);
   try {

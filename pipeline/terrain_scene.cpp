@@ -1,0 +1,84 @@
+// Ingest -> mesh -> pack and settle, for terrain-driven scenes (see the header).
+#include "pipeline/terrain_scene.hpp"
+
+#include "mesh/release_packing.hpp"
+#include "mesh/terrain_mesh.hpp"
+#include "pipeline/terrain_inputs.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace talus::pipeline {
+
+namespace {
+
+// The surface the rock slides on: the detachment over the release cells, the terrain elsewhere.
+dem::HeightGrid sliding_surface(const ingest::TerrainInputs& inputs) {
+  dem::HeightGrid surface = inputs.terrain;
+  for (std::size_t cell = 0; cell < surface.elevations.size(); ++cell)
+    if (inputs.release_mask[cell] != 0) surface.elevations[cell] = inputs.detachment->elevations[cell];
+  return surface;
+}
+
+mesh::PackingOptions packing_options(const SceneConfig& config, int threads) {
+  const ReleaseConfig& release = *config.release;
+  mesh::PackingOptions options;
+  options.minimum_radius = release.r_min;
+  options.maximum_radius = release.r_max;
+  options.target_count = release.ball_count;
+  options.rock_density = config.materials.at(release.material_index).density;
+  options.seed = release.seed;
+  options.threads = threads;
+  return options;
+}
+
+dem::Box footprint(const dem::HeightGrid& grid, double reach) {
+  double low = INFINITY, high = -INFINITY;
+  for (const double z : grid.elevations)
+    if (std::isfinite(z)) {
+      low = std::min(low, z);
+      high = std::max(high, z);
+    }
+  return {dem::Vector3(grid.origin_x, grid.south_edge(), low - reach), dem::Vector3(grid.east_edge(), grid.origin_y, high + 100.0 * reach)};
+}
+
+}  // namespace
+
+TerrainScene build_terrain_scene(const SceneConfig& config, int threads) {
+  const std::string file = config.source_file.string();
+  if (!config.release) throw InputError(fmt::format("{}: a [terrain] scene needs a [release] table (r_min, r_max, ball_count)", file));
+  const ingest::TerrainInputs inputs = ingest_scene_terrain(config);
+  if (!inputs.detachment || inputs.release_mask.empty())
+    throw InputError(fmt::format("{}: terrain.detachment is needed to know the release volume", file));
+  TerrainScene scene;
+  scene.report_lines.push_back(summarize_terrain(inputs));
+  try {
+    mesh::MeshOptions mesh_options;
+    mesh_options.vertical_tolerance = config.terrain->mesh_tolerance;
+    mesh_options.keep_full_resolution = inputs.release_mask;
+    mesh::MeshResult surface = mesh::mesh_height_grid(sliding_surface(inputs), mesh_options);
+    scene.report_lines.push_back("sliding surface: " + mesh::summary(surface.report));
+    scene.walls.push_back(dem::make_mesh_wall("sliding_surface", std::move(surface.mesh)));
+
+    const mesh::PackingResult packing =
+        mesh::pack_release_volume(inputs.terrain, *inputs.detachment, inputs.release_mask, packing_options(config, threads));
+    scene.report_lines.push_back("release: " + packing.summary);
+    if (!packing.target_met)
+      throw InputError(fmt::format("{}: release.ball_count = {} balls of r = {} to {} m do not fit in the release volume "
+                                   "({} fitted); lower ball_count or the radii",
+                                   file, config.release->ball_count, config.release->r_min, config.release->r_max, packing.ball_count));
+    scene.balls = packing.balls;
+    for (auto& ball : scene.balls) ball.material = static_cast<std::int32_t>(config.release->material_index);
+  } catch (const mesh::TerrainMeshError& error) {
+    throw InputError(fmt::format("{}: meshing the terrain: {}", file, error.what()));
+  } catch (const std::invalid_argument& error) {
+    throw InputError(fmt::format("{}: filling the release volume: {}", file, error.what()));
+  }
+  scene.domain = footprint(inputs.terrain, 10.0 * config.release->r_max);
+  return scene;
+}
+
+}  // namespace talus::pipeline

@@ -1,0 +1,142 @@
+// End to end on a small terrain-driven scene: ESRI ASCII grids (terrain and
+// detachment, with a .prj CRS) -> ingest -> TIN wall -> packed, settled
+// release -> run-out. The released mass must slide downslope.
+#include "pipeline/config.hpp"
+#include "pipeline/run.hpp"
+#include "test_support.hpp"
+
+#include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_string.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+using namespace talus::pipeline;
+using talus::pipeline::testing::ScratchDirectory;
+
+namespace {
+
+const std::string utm_33_north_prj =
+    "PROJCS[\"WGS_1984_UTM_Zone_33N\",GEOGCS[\"GCS_WGS_1984\",DATUM[\"D_WGS_1984\","
+    "SPHEROID[\"WGS_1984\",6378137.0,298.257223563]],PRIMEM[\"Greenwich\",0.0],"
+    "UNIT[\"Degree\",0.0174532925199433]],PROJECTION[\"Transverse_Mercator\"],"
+    "PARAMETER[\"False_Easting\",500000.0],PARAMETER[\"False_Northing\",0.0],"
+    "PARAMETER[\"Central_Meridian\",15.0],PARAMETER[\"Scale_Factor\",0.9996],"
+    "PARAMETER[\"Latitude_Of_Origin\",0.0],UNIT[\"Meter\",1.0]]";
+
+constexpr int columns = 48, rows = 24;
+constexpr double cell = 5.0, west = 500000.0, south = 6000000.0;  // m
+
+// A 30 % slope falling to the east. In a block near the top the detachment
+// lies below it, 8 m deep at the head scarp and daylighting downslope (a 50 %
+// sliding plane), so the released mass can slide out.
+std::string grid(bool detachment) {
+  std::ostringstream text;
+  text << "ncols " << columns << "\nnrows " << rows << "\nxllcorner " << west << "\nyllcorner " << south << "\ncellsize " << cell
+       << "\nNODATA_value -9999\n";
+  for (int row = 0; row < rows; ++row) {
+    for (int column = 0; column < columns; ++column) {
+      const double x = (column + 0.5) * cell;
+      double z = 0.3 * (columns * cell - x);
+      const bool inside = column >= 4 && column < 12 && row >= 8 && row < 16;
+      if (detachment && inside) z -= 12.0 - column;  // m
+      text << z << (column + 1 < columns ? " " : "\n");
+    }
+  }
+  return text.str();
+}
+
+std::string scene_text(const std::filesystem::path& run_directory) {
+  return R"(
+[scene]
+name = "small_slope"
+[time]
+duration = 3.0
+[output]
+directory = ")" + run_directory.string() + R"("
+trajectory_interval = 3.0
+[[material]]
+name = "rock"
+density = 2650.0
+[contact.ball_ball]
+normal_stiffness = 4e8
+shear_stiffness = 3e8
+friction = 0.5
+[contact.ball_wall]
+normal_stiffness = 4e8
+shear_stiffness = 3e8
+friction = 0.3
+[effects.gravity]
+[effects.viscous_damping.ball_wall]
+restitution = 0.5
+[terrain]
+dtm = "terrain.asc"
+detachment = "detachment.asc"
+mesh_tolerance = 0.2
+[release]
+r_min = 1.5
+r_max = 2.0
+ball_count = 12
+)";
+}
+
+std::vector<std::vector<double>> trajectory_rows(const std::filesystem::path& file) {
+  std::ifstream stream(file);
+  std::string line;
+  std::getline(stream, line);  // header
+  std::vector<std::vector<double>> rows_read;
+  while (std::getline(stream, line)) {
+    std::vector<double> cells;
+    std::stringstream cells_stream(line);
+    for (std::string value; std::getline(cells_stream, value, ',');) cells.push_back(std::stod(value));
+    rows_read.push_back(cells);
+  }
+  return rows_read;
+}
+
+}  // namespace
+
+TEST_CASE("a terrain scene is ingested, meshed, packed and its released mass slides downslope", "[fast][run][terrain]") {
+  ScratchDirectory scratch;
+  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.prj", utm_33_north_prj);
+  scratch.write("detachment.asc", grid(true));
+  scratch.write("detachment.prj", utm_33_north_prj);
+  const auto run_directory = scratch.path() / "run";
+  const auto scene_file = scratch.write("scene.toml", scene_text(run_directory));
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+
+  std::ifstream summary_stream(run_directory / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_stream);
+  CHECK(summary["ball_count"] == 12);
+  const auto rows_read = trajectory_rows(run_directory / "trajectories.csv");
+  REQUIRE(rows_read.size() == 2 * 12);  // t = 0 and t = 3 s
+  double start = 0.0, end = 0.0;
+  for (int b = 0; b < 12; ++b) {
+    start += rows_read[static_cast<std::size_t>(b)][2] / 12.0;
+    end += rows_read[static_cast<std::size_t>(12 + b)][2] / 12.0;
+    for (const double value : rows_read[static_cast<std::size_t>(12 + b)]) CHECK(std::isfinite(value));
+  }
+  // Released on a 50 % sliding plane (26.6°, steeper than the 0.3 wall friction's 16.7°): it moves east.
+  CHECK(start > west + 20.0);
+  CHECK(start < west + 60.0);
+  CHECK(end > start + 1.0);
+}
+
+TEST_CASE("a terrain scene without a detachment is refused naming the key", "[fast][run][terrain]") {
+  ScratchDirectory scratch;
+  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.prj", utm_33_north_prj);
+  std::string text = scene_text(scratch.path() / "run");
+  text.replace(text.find("detachment = \"detachment.asc\"\n"), 30, "");
+  const auto scene_file = scratch.write("scene.toml", text);
+  try {
+    run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), (scratch.path() / "run").string(), 1});
+    FAIL("the run started");
+  } catch (const talus::InputError& error) {
+    CHECK_THAT(error.what(), Catch::Matchers::ContainsSubstring("terrain.detachment"));
+  }
+}
