@@ -4,6 +4,7 @@
 // console and to run.log in the run directory.
 #include "pipeline/run.hpp"
 
+#include "mesh/mesh_io.hpp"
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/run_outputs.hpp"
@@ -14,6 +15,7 @@
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 
@@ -33,6 +35,13 @@ struct IntervalClock {
     return true;
   }
 };
+
+// A wall name as a file name: anything but letters, digits, '-' and '_' becomes '_'.
+std::string file_name_of(std::string name) {
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
+  return name;
+}
 
 double max_speed(const dem::Particles& p) {
   double speed = 0.0;
@@ -88,6 +97,8 @@ void run_scene(const SceneConfig& config, const RunOptions& options) {
   log->info("time step {:.6g} s ({:.3g} of the critical step {:.6g} s), duration {} s", sim.time_step(),
             sim.time_step() / sim.critical_time_step(), sim.critical_time_step(), config.time.duration);
 
+  for (const dem::Wall& wall : sim.walls())  // the wall meshes, for ParaView and MeshLab
+    if (wall.kind == dem::Wall::Kind::mesh) mesh::write_ply(wall.mesh->mesh(), (directory / (file_name_of(wall.name) + ".ply")).string());
   RunOutputs outputs(directory, config.output.trajectory_interval > 0.0);
   IntervalClock energy_clock{config.output.energy_interval}, trajectory_clock{config.output.trajectory_interval};
   const double initial_energy = sim.energy().total();

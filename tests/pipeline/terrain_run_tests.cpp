@@ -112,6 +112,7 @@ TEST_CASE("a terrain scene is ingested, meshed, packed and its released mass sli
   std::ifstream summary_stream(run_directory / "summary.json");
   const auto summary = nlohmann::json::parse(summary_stream);
   CHECK(summary["ball_count"] == 12);
+  CHECK(std::filesystem::exists(run_directory / "sliding_surface.ply"));
   const auto rows_read = trajectory_rows(run_directory / "trajectories.csv");
   REQUIRE(rows_read.size() == 2 * 12);  // t = 0 and t = 3 s
   double start = 0.0, end = 0.0;
