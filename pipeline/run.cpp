@@ -89,6 +89,12 @@ void run_scene(const SceneConfig& config, const RunOptions& options) {
   write_file_atomically(directory / "resolved_config.toml", config.resolved_toml);
   const auto log_partial = directory / "run.log.partial";
   auto log = run_logger(log_partial);
+  // Stages log through the default logger: during the run it also writes run.log.
+  struct DefaultLoggerScope {
+    std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
+    ~DefaultLoggerScope() { spdlog::set_default_logger(previous); }
+  } default_logger_scope;
+  spdlog::set_default_logger(log);
   auto simulation = build_simulation(config, options.threads);
   dem::Simulation& sim = *simulation;
   const std::size_t initial_balls = sim.particles().size();

@@ -3,6 +3,7 @@
 
 #include "mesh/release_packing.hpp"
 #include "mesh/terrain_mesh.hpp"
+#include "pipeline/release_cache.hpp"
 #include "pipeline/terrain_inputs.hpp"
 
 #include <fmt/format.h>
@@ -35,6 +36,31 @@ mesh::PackingOptions packing_options(const SceneConfig& config, int threads) {
   return options;
 }
 
+// The settled release from the cache beside the run directories, or packed now (and cached).
+std::vector<dem::BallDefinition> packed_release(const SceneConfig& config, const ingest::TerrainInputs& inputs, int threads,
+                                                std::vector<std::string>& report_lines) {
+  const mesh::PackingOptions options = packing_options(config, threads);
+  const std::uint64_t key = release_cache_key(inputs.terrain, *inputs.detachment, inputs.release_mask, inputs.crs_wkt, options);
+  const std::filesystem::path cache = config.output.directory.parent_path() / ".talus-cache";
+  if (auto cached = load_cached_release(cache, key)) {
+    report_lines.push_back(fmt::format("release: reused the packed release {:016x} from {}: {}", key, cache.string(), cached->summary));
+    return std::move(cached->balls);
+  }
+  const mesh::PackingResult packing = mesh::pack_release_volume(inputs.terrain, *inputs.detachment, inputs.release_mask, options);
+  report_lines.push_back("release: " + packing.summary);
+  if (!packing.target_met)
+    throw InputError(fmt::format("{}: release.ball_count = {} balls of r = {} to {} m do not fit in the release volume "
+                                 "({} fitted); lower ball_count or the radii",
+                                 config.source_file.string(), config.release->ball_count, config.release->r_min,
+                                 config.release->r_max, packing.ball_count));
+  try {  // a cache that cannot be written only costs time next run
+    store_cached_release(cache, key, {packing.balls, packing.summary});
+  } catch (const std::exception& error) {
+    report_lines.push_back(fmt::format("release: not cached ({})", error.what()));
+  }
+  return packing.balls;
+}
+
 dem::Box footprint(const dem::HeightGrid& grid, double reach) {
   double low = INFINITY, high = -INFINITY;
   for (const double z : grid.elevations)
@@ -63,14 +89,7 @@ TerrainScene build_terrain_scene(const SceneConfig& config, int threads) {
     scene.report_lines.push_back("sliding surface: " + mesh::summary(surface.report));
     scene.walls.push_back(dem::make_mesh_wall("sliding_surface", std::move(surface.mesh)));
 
-    const mesh::PackingResult packing =
-        mesh::pack_release_volume(inputs.terrain, *inputs.detachment, inputs.release_mask, packing_options(config, threads));
-    scene.report_lines.push_back("release: " + packing.summary);
-    if (!packing.target_met)
-      throw InputError(fmt::format("{}: release.ball_count = {} balls of r = {} to {} m do not fit in the release volume "
-                                   "({} fitted); lower ball_count or the radii",
-                                   file, config.release->ball_count, config.release->r_min, config.release->r_max, packing.ball_count));
-    scene.balls = packing.balls;
+    scene.balls = packed_release(config, inputs, threads, scene.report_lines);
     for (auto& ball : scene.balls) ball.material = static_cast<std::int32_t>(config.release->material_index);
   } catch (const mesh::TerrainMeshError& error) {
     throw InputError(fmt::format("{}: meshing the terrain: {}", file, error.what()));

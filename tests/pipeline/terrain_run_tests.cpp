@@ -127,6 +127,33 @@ TEST_CASE("a terrain scene is ingested, meshed, packed and its released mass sli
   CHECK(end > start + 1.0);
 }
 
+TEST_CASE("the packed release is cached: reused when only run-out parameters change, re-packed otherwise", "[fast][run][terrain]") {
+  ScratchDirectory scratch;
+  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.prj", utm_33_north_prj);
+  scratch.write("detachment.asc", grid(true));
+  scratch.write("detachment.prj", utm_33_north_prj);
+  const auto scene_file = scratch.write("scene.toml", scene_text(scratch.path() / "first"));
+  auto run = [&](const std::string& name, const std::vector<std::string>& overrides) {
+    auto all = overrides;
+    all.push_back("output.directory=\"" + (scratch.path() / name).string() + "\"");
+    run_scene(load_scene_config(scene_file, all), RunOptions{scene_file.string(), (scratch.path() / name).string(), 1});
+    std::ifstream log(scratch.path() / name / "run.log");
+    std::stringstream text;
+    text << log.rdbuf();
+    return text.str();
+  };
+  using Catch::Matchers::ContainsSubstring;
+  CHECK_THAT(run("first", {}), !ContainsSubstring("reused the packed release"));
+  CHECK_THAT(run("friction", {"contact.ball_wall.friction=0.25", "time.duration=1.0"}), ContainsSubstring("reused the packed release"));
+  CHECK_THAT(run("radius", {"release.r_max=1.9"}), !ContainsSubstring("reused the packed release"));
+  // The reused balls are the packed ones: identical start positions.
+  const auto first = trajectory_rows(scratch.path() / "first" / "trajectories.csv");
+  const auto again = trajectory_rows(scratch.path() / "friction" / "trajectories.csv");
+  for (std::size_t b = 0; b < 12; ++b)
+    for (std::size_t c = 2; c < 5; ++c) CHECK(first[b][c] == again[b][c]);
+}
+
 TEST_CASE("a terrain scene without a detachment is refused naming the key", "[fast][run][terrain]") {
   ScratchDirectory scratch;
   scratch.write("terrain.asc", grid(false));
