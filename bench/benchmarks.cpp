@@ -99,6 +99,8 @@ const std::vector<Benchmark>& registry() {
   static const std::vector<Benchmark> benchmarks = {
       {"slope", [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_slope_scene(b, RollingModel::sag_effect); }, o); }},
       {"pile", [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_pile_scene(b, RollingModel::sag_effect); }, o); }},
+      {"pile_jittered",
+       [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_pile_scene(b, RollingModel::sag_effect, 0.02); }, o); }},
       {"slope_rolling_spring",
        [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_slope_scene(b, RollingModel::rolling_spring); }, o); }},
       {"pile_rolling_spring",

@@ -54,8 +54,11 @@ double unit_random(std::uint64_t& state);
 // about options.scale times that (in plan; the scene widened as needed).
 Scene make_slope_scene(const BenchmarkOptions& options, RollingModel rolling);
 // The pile: about 9,400 balls dropped into a 25 m x 25 m box of five planes,
-// settled 40,000 steps, then 20,000 steps timed.
-Scene make_pile_scene(const BenchmarkOptions& options, RollingModel rolling);
+// settled 40,000 steps, then 20,000 steps timed. On the exact lattice the
+// balls land in 361 columns that stay standing (their contacts are all
+// vertical); `jitter` (m) moves each ball sideways by up to that much in x
+// and y, which topples them into a real heap.
+Scene make_pile_scene(const BenchmarkOptions& options, RollingModel rolling, double jitter = 0.0);
 
 // The two triangle meshes of the slope scene, built in code (width in m, y from 0).
 dem::TriangleMesh slope_mesh(double width = 100.0);

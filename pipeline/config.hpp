@@ -144,6 +144,7 @@ struct TerrainConfig {
   double release_threshold = 0.1;                     // m
   double negative_thickness_tolerance = 0.01;         // m
   double mesh_tolerance = 0.5;                        // m, vertical error of the sliding-surface TIN; 0: full resolution
+  std::optional<std::array<double, 4>> area_of_interest;  // m, min_x, min_y, max_x, max_y in the target CRS
 };
 
 struct WaterConfig {

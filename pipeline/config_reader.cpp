@@ -115,6 +115,8 @@ TerrainConfig read_terrain(const toml::table& table) {
   terrain.release_threshold = number(table, "release_threshold");
   terrain.negative_thickness_tolerance = number(table, "negative_thickness_tolerance");
   terrain.mesh_tolerance = number(table, "mesh_tolerance");
+  if (const auto* box = optional_table(table, "area_of_interest"))
+    terrain.area_of_interest = {number(*box, "min_x"), number(*box, "min_y"), number(*box, "max_x"), number(*box, "max_y")};
   return terrain;
 }
 

@@ -204,6 +204,12 @@ std::vector<TableSpec> scene_content_tables() {
                  .minimum = at_least(0),
                  .doc = "Vertical error bound of the sliding-surface wall mesh (greedy TIN); 0: full raster "
                         "resolution. The release area is always meshed at full resolution."}}},
+      {.path = "terrain.area_of_interest", .presence = TablePresence::Optional,
+       .doc = "Bounding box in the target CRS that clips every input; absent: the whole DTM.",
+       .keys = {{.name = "min_x", .type = Float, .unit = "m", .required = true, .doc = "West edge."},
+                {.name = "min_y", .type = Float, .unit = "m", .required = true, .doc = "South edge."},
+                {.name = "max_x", .type = Float, .unit = "m", .required = true, .doc = "East edge (> min_x)."},
+                {.name = "max_y", .type = Float, .unit = "m", .required = true, .doc = "North edge (> min_y)."}}},
       {.path = "water", .presence = TablePresence::Optional, .doc = "Run-out scene: still water body.",
        .keys = {{.name = "level", .type = Float, .unit = "m", .required = true,
                  .doc = "Elevation of the still water surface."},

@@ -26,6 +26,7 @@ ingest::IngestRequest terrain_ingest_request(const SceneConfig& config) {
   request.fill_nodata = terrain.fill_nodata;
   request.release_threshold = terrain.release_threshold;
   request.negative_thickness_tolerance = terrain.negative_thickness_tolerance;
+  if (const auto& box = terrain.area_of_interest) request.area_of_interest = ingest::BoundingBox{(*box)[0], (*box)[1], (*box)[2], (*box)[3]};
   if (config.water) {
     ingest::WaterRequest water;
     water.level = config.water->level;

@@ -154,6 +154,23 @@ TEST_CASE("the packed release is cached: reused when only run-out parameters cha
     for (std::size_t c = 2; c < 5; ++c) CHECK(first[b][c] == again[b][c]);
 }
 
+TEST_CASE("terrain.area_of_interest clips the inputs", "[fast][run][terrain]") {
+  ScratchDirectory scratch;
+  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.prj", utm_33_north_prj);
+  scratch.write("detachment.asc", grid(true));
+  scratch.write("detachment.prj", utm_33_north_prj);
+  const auto run_directory = scratch.path() / "run";
+  std::string text = scene_text(run_directory);
+  text += "[terrain.area_of_interest]\nmin_x = 500000.0\nmin_y = 6000000.0\nmax_x = 500150.0\nmax_y = 6000120.0\n";
+  const auto scene_file = scratch.write("scene.toml", text);
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  std::ifstream log(run_directory / "run.log");
+  std::stringstream log_text;
+  log_text << log.rdbuf();
+  CHECK_THAT(log_text.str(), Catch::Matchers::ContainsSubstring("30 x 24 cells"));
+}
+
 TEST_CASE("a terrain scene without a detachment is refused naming the key", "[fast][run][terrain]") {
   ScratchDirectory scratch;
   scratch.write("terrain.asc", grid(false));
