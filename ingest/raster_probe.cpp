@@ -145,6 +145,7 @@ void read_band_one(const std::string& path, GDALDataset& dataset, RasterInfo& in
   int has_nodata = 0;
   const double nodata = band->GetNoDataValue(&has_nodata);
   if (has_nodata != 0) info.nodata_value = nodata;
+  if (const char* unit = band->GetUnitType(); unit != nullptr) info.value_unit = unit;
   const BandScan scan = band->GetRasterDataType() == GDT_Float32
                             ? scan_band<float>(path, *band, info.nodata_value)
                             : scan_band<double>(path, *band, info.nodata_value);

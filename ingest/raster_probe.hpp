@@ -53,6 +53,7 @@ struct RasterInfo {
   std::optional<double> nodata_value;
   std::int64_t nodata_cell_count = 0;
   std::optional<double> minimum_value;  // over valid cells; empty if none is valid
+  std::string value_unit;               // band 1's declared unit ("m", "ft", ...); empty if undeclared
   std::optional<double> maximum_value;
 };
 

@@ -13,8 +13,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
+#include <set>
 
 namespace talus::ingest {
 namespace {
@@ -53,19 +55,30 @@ CellSet cells_where(const dem::GridGeometry& grid, Predicate select) {
 
 // Probes the file first: a missing, corrupt or CRS-less raster gets the
 // probe's precise message, prefixed with the input's role.
-void probe_input(const std::string& role, const std::string& path) {
+RasterInfo probe_input(const std::string& role, const std::string& path) {
   try {
-    probe_raster(path);
+    return probe_raster(path);
   } catch (const IngestError& error) {
     throw IngestError(role + ": " + error.what());
   }
+}
+
+// Elevations must be in metres: a declared unit other than metres is refused
+// (an undeclared unit is taken as metres, as most DTMs leave it unset).
+void require_metre_elevations(const std::string& role, const std::string& path, const RasterInfo& info) {
+  std::string unit = info.value_unit;
+  for (char& c : unit) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  static const std::set<std::string> metres = {"", "m", "metre", "meter", "metres", "meters"};
+  if (metres.count(unit) == 0)
+    detail::fail(role + " raster file", path,
+                 fmt::format("elevations are in '{}'; Talus needs metres (convert the raster, e.g. gdal_calc.py)", info.value_unit));
 }
 
 // One raster on the frame, its holes inside `area` (and the source's
 // footprint) filled or refused.
 dem::HeightGrid load_checked_raster(const std::string& role, const std::string& path, const TargetFrame& frame,
                                     const Mask& area, bool fill, std::int64_t& filled_cells) {
-  probe_input(role, path);
+  require_metre_elevations(role, path, probe_input(role, path));
   detail::WarpedRaster warped = detail::warp_to_frame(role + " raster file", path, frame, Resampling::Bilinear);
   Mask used = warped.covered;
   for (std::size_t cell = 0; cell < used.size(); ++cell) used[cell] &= area.empty() ? 1 : area[cell];

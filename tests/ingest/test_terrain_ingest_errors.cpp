@@ -8,6 +8,7 @@
 #include "synthetic_inputs.hpp"
 
 #include <catch2/catch_test_macros.hpp>
+#include <gdal_priv.h>
 #include <catch2/matchers/catch_matchers_floating_point.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 
@@ -239,4 +240,29 @@ TEST_CASE("holes in a reprojected raster are found inside its footprint and fill
   for (int row = 2; row < grid.height - 2; ++row) {
     for (int column = 2; column < grid.width - 2; ++column) CHECK(grid.is_valid(column, row));
   }
+}
+
+TEST_CASE("a DTM whose elevations are declared in feet is refused naming the file and the unit", "[fast]") {
+  const ScratchDirectory directory("ingest-units");
+  const std::string terrain = write_geotiff(directory.file("terrain_ft.tif"), layout, plane);
+  {
+    GDALAllRegister();
+    GDALDataset* dataset = static_cast<GDALDataset*>(GDALOpen(terrain.c_str(), GA_Update));
+    REQUIRE(dataset != nullptr);
+    dataset->GetRasterBand(1)->SetUnitType("ft");
+    GDALClose(dataset);
+  }
+  IngestRequest request;
+  request.terrain = terrain;
+  const std::string message = ingest_error(request);
+  CHECK_THAT(message, ContainsSubstring("terrain_ft.tif") && ContainsSubstring("'ft'") && ContainsSubstring("metres"));
+
+  const std::string in_metres = write_geotiff(directory.file("terrain_m.tif"), layout, plane);
+  {
+    GDALDataset* dataset = static_cast<GDALDataset*>(GDALOpen(in_metres.c_str(), GA_Update));
+    dataset->GetRasterBand(1)->SetUnitType("metre");
+    GDALClose(dataset);
+  }
+  request.terrain = in_metres;
+  CHECK_NOTHROW(talus::ingest::ingest_terrain(request));
 }
