@@ -24,6 +24,20 @@ dem::HeightGrid sliding_surface(const ingest::TerrainInputs& inputs) {
   return surface;
 }
 
+// Cells on either side of the shoreline (the terrain crossing the water level
+// between 4-neighbours): kept at full resolution, where the rock enters the water.
+void mark_shoreline(const dem::HeightGrid& terrain, double level, std::vector<std::uint8_t>& keep) {
+  auto wet = [&](int column, int row) { return terrain.elevation(column, row) <= level; };
+  for (int row = 0; row < terrain.height; ++row)
+    for (int column = 0; column < terrain.width; ++column) {
+      if (!terrain.is_valid(column, row)) continue;
+      const int neighbours[4][2] = {{column + 1, row}, {column - 1, row}, {column, row + 1}, {column, row - 1}};
+      for (const auto& [c, r] : neighbours)
+        if (terrain.contains_cell(c, r) && terrain.is_valid(c, r) && wet(c, r) != wet(column, row))
+          keep[terrain.index(column, row)] = 1;
+    }
+}
+
 mesh::PackingOptions packing_options(const SceneConfig& config, int threads) {
   const ReleaseConfig& release = *config.release;
   mesh::PackingOptions options;
@@ -85,6 +99,7 @@ TerrainScene build_terrain_scene(const SceneConfig& config, int threads) {
     mesh::MeshOptions mesh_options;
     mesh_options.vertical_tolerance = config.terrain->mesh_tolerance;
     mesh_options.keep_full_resolution = inputs.release_mask;
+    if (inputs.water_level) mark_shoreline(inputs.terrain, *inputs.water_level, mesh_options.keep_full_resolution);
     mesh::MeshResult surface = mesh::mesh_height_grid(sliding_surface(inputs), mesh_options);
     scene.report_lines.push_back("sliding surface: " + mesh::summary(surface.report));
     scene.walls.push_back(dem::make_mesh_wall("sliding_surface", std::move(surface.mesh)));

@@ -28,7 +28,7 @@ function(talus_stage_tests stage)
 endfunction()
 
 talus_stage_tests(dem talus_dem)
-talus_stage_tests(ingest talus_ingest GDAL::GDAL)
+talus_stage_tests(ingest talus_ingest talus_mesh GDAL::GDAL)
 talus_stage_tests(mesh talus_mesh talus_ingest)
 talus_stage_tests(coupling talus_coupling)
 talus_stage_tests(pipeline talus_pipeline nlohmann_json::nlohmann_json)

@@ -1,6 +1,7 @@
 // End to end on a small terrain-driven scene: ESRI ASCII grids (terrain and
 // detachment, with a .prj CRS) -> ingest -> TIN wall -> packed, settled
 // release -> run-out. The released mass must slide downslope.
+#include "mesh/mesh_io.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/run.hpp"
 #include "test_support.hpp"
@@ -169,6 +170,27 @@ TEST_CASE("terrain.area_of_interest clips the inputs", "[fast][run][terrain]") {
   std::stringstream log_text;
   log_text << log.rdbuf();
   CHECK_THAT(log_text.str(), Catch::Matchers::ContainsSubstring("30 x 24 cells"));
+}
+
+TEST_CASE("the sliding surface keeps full resolution along the shoreline", "[fast][run][terrain]") {
+  ScratchDirectory scratch;
+  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.prj", utm_33_north_prj);
+  scratch.write("detachment.asc", grid(true));
+  scratch.write("detachment.prj", utm_33_north_prj);
+  const auto run_directory = scratch.path() / "run";
+  // The slope z = 0.3 (240 m - x) crosses 10 m between the centres of columns 40 (dry) and 41 (wet).
+  const auto scene_file = scratch.write("scene.toml", scene_text(run_directory) + "[water]\nlevel = 10.0\n");
+  run_scene(load_scene_config(scene_file, {"time.duration=0.1"}), RunOptions{scene_file.string(), run_directory.string(), 1});
+  const auto surface = talus::mesh::read_triangle_mesh((run_directory / "sliding_surface.ply").string());
+  for (const int column : {40, 41}) {
+    const double x = west + (column + 0.5) * cell;
+    const auto on_column = std::count_if(surface.vertices.begin(), surface.vertices.end(),
+                                         [&](const auto& v) { return std::abs(v.x() - x) < 1e-6; });
+    CHECK(on_column == rows);  // every cell centre of the column is a vertex
+  }
+  const double x39 = west + 39.5 * cell;  // inland of the shoreline the plane needs no vertices
+  CHECK(std::count_if(surface.vertices.begin(), surface.vertices.end(), [&](const auto& v) { return std::abs(v.x() - x39) < 1e-6; }) < rows);
 }
 
 TEST_CASE("a terrain scene without a detachment is refused naming the key", "[fast][run][terrain]") {
