@@ -26,7 +26,7 @@ measure() {
 
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "date: $(date -u +%Y-%m-%dT%H:%MZ)"
-for scene in slope pile; do
+for scene in slope pile pile_jittered; do
   for threads in 1 2; do
     measure "$scene, $threads thread(s)" "${run[@]}" "$scene" --threads "$threads"
   done
@@ -38,7 +38,9 @@ for scene in slope pile; do
   if [[ -x "$minimal" ]]; then
     measure "$scene, 1 thread, minimal engine build" "$minimal" "$scene" --threads 1
   fi
-  measure "${scene}_rolling_spring, 1 thread" "${run[@]}" "${scene}_rolling_spring" --threads 1
+  if [[ $scene != pile_jittered ]]; then
+    measure "${scene}_rolling_spring, 1 thread" "${run[@]}" "${scene}_rolling_spring" --threads 1
+  fi
 done
 for threads in 1 2; do
   echo "size sweep, $threads thread(s):"
