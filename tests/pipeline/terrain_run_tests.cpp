@@ -50,6 +50,14 @@ std::string grid(bool detachment) {
   return text.str();
 }
 
+// The terrain and detachment grids with their CRS files, in the scratch folder.
+void write_slope_rasters(const ScratchDirectory& scratch) {
+  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.prj", utm_33_north_prj);
+  scratch.write("detachment.asc", grid(true));
+  scratch.write("detachment.prj", utm_33_north_prj);
+}
+
 std::string scene_text(const std::filesystem::path& run_directory) {
   return R"(
 [scene]
@@ -102,10 +110,7 @@ std::vector<std::vector<double>> trajectory_rows(const std::filesystem::path& fi
 
 TEST_CASE("a terrain scene is ingested, meshed, packed and its released mass slides downslope", "[fast][run][terrain]") {
   ScratchDirectory scratch;
-  scratch.write("terrain.asc", grid(false));
-  scratch.write("terrain.prj", utm_33_north_prj);
-  scratch.write("detachment.asc", grid(true));
-  scratch.write("detachment.prj", utm_33_north_prj);
+  write_slope_rasters(scratch);
   const auto run_directory = scratch.path() / "run";
   const auto scene_file = scratch.write("scene.toml", scene_text(run_directory));
   run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
@@ -130,10 +135,7 @@ TEST_CASE("a terrain scene is ingested, meshed, packed and its released mass sli
 
 TEST_CASE("the packed release is cached: reused when only run-out parameters change, re-packed otherwise", "[fast][run][terrain]") {
   ScratchDirectory scratch;
-  scratch.write("terrain.asc", grid(false));
-  scratch.write("terrain.prj", utm_33_north_prj);
-  scratch.write("detachment.asc", grid(true));
-  scratch.write("detachment.prj", utm_33_north_prj);
+  write_slope_rasters(scratch);
   const auto scene_file = scratch.write("scene.toml", scene_text(scratch.path() / "first"));
   auto run = [&](const std::string& name, const std::vector<std::string>& overrides) {
     auto all = overrides;
@@ -157,10 +159,7 @@ TEST_CASE("the packed release is cached: reused when only run-out parameters cha
 
 TEST_CASE("terrain.area_of_interest clips the inputs", "[fast][run][terrain]") {
   ScratchDirectory scratch;
-  scratch.write("terrain.asc", grid(false));
-  scratch.write("terrain.prj", utm_33_north_prj);
-  scratch.write("detachment.asc", grid(true));
-  scratch.write("detachment.prj", utm_33_north_prj);
+  write_slope_rasters(scratch);
   const auto run_directory = scratch.path() / "run";
   std::string text = scene_text(run_directory);
   text += "[terrain.area_of_interest]\nmin_x = 500000.0\nmin_y = 6000000.0\nmax_x = 500150.0\nmax_y = 6000120.0\n";
@@ -174,10 +173,7 @@ TEST_CASE("terrain.area_of_interest clips the inputs", "[fast][run][terrain]") {
 
 TEST_CASE("the sliding surface keeps full resolution along the shoreline", "[fast][run][terrain]") {
   ScratchDirectory scratch;
-  scratch.write("terrain.asc", grid(false));
-  scratch.write("terrain.prj", utm_33_north_prj);
-  scratch.write("detachment.asc", grid(true));
-  scratch.write("detachment.prj", utm_33_north_prj);
+  write_slope_rasters(scratch);
   const auto run_directory = scratch.path() / "run";
   // The slope z = 0.3 (240 m - x) crosses 10 m between the centres of columns 40 (dry) and 41 (wet).
   const auto scene_file = scratch.write("scene.toml", scene_text(run_directory) + "[water]\nlevel = 10.0\n");
