@@ -50,7 +50,8 @@ int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const B
   std::printf("threads: %d, skin: %g m, effects off: %s, contact law: %s%s%s%s\n", options.threads, scene.settings.skin,
               disabled_list(options).c_str(),
               scene.contact.normal_law.c_str(), scene.contact.tangential_law == "none" ? "" : "+coulomb_spring",
-              scene.contact.viscous_damping ? "+viscous_damping" : "", scene.contact.rolling_spring ? "+rolling_spring" : "");
+              scene.contact.viscous_damping ? (options.zero_damping_ratios ? "+viscous_damping (ratios 0)" : "+viscous_damping") : "",
+              scene.contact.rolling_spring ? "+rolling_spring" : "");
   std::fflush(stdout);
   print_run(time_scene(std::move(scene), options));
   return 0;

@@ -48,8 +48,8 @@ dem::ContactSetup bench_contact_setup(const BenchmarkOptions& options, RollingMo
   setup.ball_wall.shear_stiffness = 4e8;
   for (auto* family : {&setup.ball_ball, &setup.ball_wall}) {
     family->friction = 0.5;
-    family->normal_damping_ratio = setup.viscous_damping ? beta : 0.0;
-    family->shear_damping_ratio = setup.viscous_damping ? beta : 0.0;
+    family->normal_damping_ratio = setup.viscous_damping && !options.zero_damping_ratios ? beta : 0.0;
+    family->shear_damping_ratio = setup.viscous_damping && !options.zero_damping_ratios ? beta : 0.0;
     family->rolling_friction = setup.rolling_spring ? bench_rolling_friction : 0.0;
   }
   return setup;
