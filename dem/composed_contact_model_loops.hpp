@@ -211,8 +211,11 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
     DissipationTally local;
     const auto buffered = static_cast<std::size_t>(buffered_threads_);
-    // Chunks dealt round robin: balls touching walls (the bottom layers) are spread over the threads.
-#pragma omp for schedule(static, 256)
+    // Contiguous blocks, the same as the half-steps' and the effects' loops: each thread keeps
+    // working on the balls whose columns are in its own core's cache. (Chunks dealt round robin,
+    // tried first to spread the wall-touching balls, moved half the columns between the cores
+    // every step: 2 threads ran the slope at 1.04x one thread instead of 1.4x.)
+#pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t t = 1; t < buffered; ++t) {  // ball-ball forces of the other threads, in thread order
         Vector3& f = force_buffers_[t][i];
