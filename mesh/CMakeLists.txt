@@ -9,3 +9,9 @@ target_link_libraries(talus_mesh PUBLIC talus_dem PRIVATE CGAL::CGAL fmt::fmt)
 # default: cmake --build BUILD --target talus_mesh_benchmark.
 add_executable(talus_mesh_benchmark EXCLUDE_FROM_ALL tools/terrain_mesh_benchmark.cpp)
 target_link_libraries(talus_mesh_benchmark PRIVATE talus_mesh)
+
+# talus_wall_index_benchmark: the engine's uniform triangle grid against
+# CGAL's AABB tree on a terrain TIN (bench/RESULTS.md, "Wall index"). Not
+# built by default: cmake --build BUILD --target talus_wall_index_benchmark.
+add_executable(talus_wall_index_benchmark EXCLUDE_FROM_ALL tools/wall_index_benchmark.cpp)
+target_link_libraries(talus_wall_index_benchmark PRIVATE talus_mesh CGAL::CGAL)
