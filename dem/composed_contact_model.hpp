@@ -132,6 +132,25 @@ class ComposedContactModel final : public ContactModel {
   double critical_time_step(const Particles& particles) const override {
     return critical_time_step_for(setup_, coefficients_, particles);
   }
+  void save_state(StateArchive& archive) const override {
+    archive.put("contacts/pair_history", history_);
+    archive.put("contacts/pair_touching", touching_);
+    archive.put("contacts/pair_lower_first", lower_first_);
+    archive.put("contacts/pair_keys", keys_);
+    archive.put("contacts/wall_count", walls_.count);
+    archive.put("contacts/wall_records", walls_.records);
+    archive.put("contacts/wall_history", wall_history_);
+  }
+  void restore_state(const StateArchive& archive) override {
+    history_ = archive.get<History>("contacts/pair_history");
+    touching_ = archive.get<std::uint8_t>("contacts/pair_touching");
+    lower_first_ = archive.get<std::uint8_t>("contacts/pair_lower_first");
+    keys_ = archive.get<PairKey>("contacts/pair_keys");
+    walls_.count = archive.get<std::uint8_t>("contacts/wall_count");
+    walls_.records = archive.get<WallContactRecord>("contacts/wall_records");
+    wall_history_ = archive.get<History>("contacts/wall_history");
+    buffered_threads_ = 1;
+  }
 
  private:
   void ensure_wall_storage(std::size_t n) {

@@ -9,6 +9,7 @@
 #include "dem/contact_setup.hpp"
 #include "dem/neighbour_search.hpp"
 #include "dem/particles.hpp"
+#include "dem/state_archive.hpp"
 #include "dem/walls.hpp"
 
 #include <functional>
@@ -56,6 +57,9 @@ class ContactModel {
   virtual std::vector<int> contact_counts(const Particles& particles, const NeighbourSearch& search) const = 0;
   // PFC's estimate: min over balls and contact families of sqrt(m/k), rotation included (Hertz: Rayleigh step).
   virtual double critical_time_step(const Particles& particles) const = 0;
+  // Checkpoints: every history and wall-contact record, under entries starting with "contacts/".
+  virtual void save_state(StateArchive& archive) const = 0;
+  virtual void restore_state(const StateArchive& archive) = 0;
 };
 
 struct ContactModelEntry {

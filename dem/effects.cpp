@@ -71,6 +71,10 @@ class LocalDamping final : public Effect {
     dissipated_ += dissipated;
   }
   double dissipated_energy() const override { return dissipated_; }
+  void save_state(StateArchive& archive, const std::string& prefix) const override { archive.put_value(prefix + "dissipated", dissipated_); }
+  void restore_state(const StateArchive& archive, const std::string& prefix) override {
+    dissipated_ = archive.get_value<double>(prefix + "dissipated");
+  }
 
  private:
   static double sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
@@ -122,6 +126,10 @@ class RollingResistanceBySag final : public Effect {
     dissipated_ += dissipated;
   }
   double dissipated_energy() const override { return dissipated_; }
+  void save_state(StateArchive& archive, const std::string& prefix) const override { archive.put_value(prefix + "dissipated", dissipated_); }
+  void restore_state(const StateArchive& archive, const std::string& prefix) override {
+    dissipated_ = archive.get_value<double>(prefix + "dissipated");
+  }
 
  private:
   double sag_;  // m

@@ -7,6 +7,7 @@
 
 #include "dem/contact_model.hpp"
 #include "dem/particles.hpp"
+#include "dem/state_archive.hpp"
 
 #include <functional>
 #include <map>
@@ -36,6 +37,10 @@ class Effect {
   virtual double potential_energy(const Particles&) const { return 0.0; }  // J
   // Before particles.permute(kept): effect-owned per-ball columns follow the balls.
   virtual void on_permute(const std::vector<std::int32_t>& /*kept_old_indices*/) {}
+  // Checkpoints: an effect with state (tallies, per-ball columns) stores all
+  // of it under entries starting with `prefix`, and reads it back.
+  virtual void save_state(StateArchive&, const std::string& /*prefix*/) const {}
+  virtual void restore_state(const StateArchive&, const std::string& /*prefix*/) {}
 };
 
 // Parameters of one effect as the scene gives them.

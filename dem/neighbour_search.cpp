@@ -188,4 +188,24 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
   for (const auto& chunk : per_thread) wall_candidates_.insert(wall_candidates_.end(), chunk.begin(), chunk.end());
 }
 
+void NeighbourSearch::save_state(StateArchive& archive) const {
+  archive.put_value("search/skin", skin_);
+  archive.put("search/reference_positions", reference_positions_);
+  archive.put("search/pair_first", pair_first_);
+  archive.put("search/pair_second", pair_second_);
+  archive.put("search/wall_offsets", wall_offsets_);
+  archive.put("search/wall_candidates", wall_candidates_);
+  archive.put_value("search/rebuild_count", rebuild_count_);
+}
+
+void NeighbourSearch::restore_state(const StateArchive& archive) {
+  skin_ = archive.get_value<double>("search/skin");
+  reference_positions_ = archive.get<Vector3>("search/reference_positions");
+  pair_first_ = archive.get<std::int32_t>("search/pair_first");
+  pair_second_ = archive.get<std::int32_t>("search/pair_second");
+  wall_offsets_ = archive.get<std::int32_t>("search/wall_offsets");
+  wall_candidates_ = archive.get<WallCandidate>("search/wall_candidates");
+  rebuild_count_ = archive.get_value<std::uint64_t>("search/rebuild_count");
+}
+
 }  // namespace talus::dem

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "dem/particles.hpp"
+#include "dem/state_archive.hpp"
 #include "dem/walls.hpp"
 
 #include <array>
@@ -43,6 +44,11 @@ class NeighbourSearch {
     return {wall_candidates_.data() + wall_offsets_[ball], wall_candidates_.data() + wall_offsets_[ball + 1]};
   }
   std::uint64_t rebuild_count() const { return rebuild_count_; }
+
+  // Checkpoints: the lists themselves (not rebuilt on restore, so that the
+  // pair order, and with it the summation order, is the one of the run).
+  void save_state(StateArchive& archive) const;
+  void restore_state(const StateArchive& archive);
 
  private:
   void rebuild_pairs(const Particles& particles);

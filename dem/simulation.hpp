@@ -82,6 +82,13 @@ class Simulation {
   void remove_balls(const std::vector<std::int64_t>& ids, const std::string& reason);
   void remove_wall(std::size_t wall);
 
+  // Checkpoints (dem/simulation_state.cpp): everything the next steps depend
+  // on. restore_state expects a Simulation built from the same scene (same
+  // walls, contact law and effects, which it checks) and replaces its state;
+  // the run then continues bit for bit, for the same thread count.
+  void save_state(StateArchive& archive) const;
+  void restore_state(const StateArchive& archive);
+
  private:
   void compute_forces(double dt, bool measure_energy);
   bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
