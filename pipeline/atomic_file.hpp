@@ -1,8 +1,12 @@
 // Output files that never look finished while partial: written under
 // "<name>.partial" and renamed to their final name by commit(). A file never
 // committed (the run failed or was interrupted) keeps its .partial name.
+// A run resumed from a checkpoint reopens its growing files at the lengths
+// the checkpoint recorded (flushed_length() at the time), so the finished
+// files are the same as those of an uninterrupted run.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 
@@ -11,6 +15,14 @@ namespace talus::pipeline {
 class AtomicFile {
  public:
   explicit AtomicFile(std::filesystem::path final_path);
+  // Reopens the existing "<name>.partial" cut to `length` bytes, for appending;
+  // throws InputError naming the file when it is missing or shorter.
+  struct ResumeAt {
+    std::uint64_t length;
+  };
+  AtomicFile(std::filesystem::path final_path, ResumeAt resume);
+  // Flushes and returns the bytes written so far (what a checkpoint records).
+  std::uint64_t flushed_length();
   std::ofstream& stream() { return stream_; }
   // Flushes, closes and renames; throws InputError naming the file on failure.
   void commit();

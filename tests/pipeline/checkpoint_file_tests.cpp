@@ -2,6 +2,7 @@
 // byte for byte (entries nested, empty and large), metadata included; a
 // missing, truncated or foreign file is an input error naming the file; a
 // checkpoint is never visible under its final name while being written.
+#include "pipeline/atomic_file.hpp"
 #include "pipeline/checkpoint_file.hpp"
 #include "pipeline/errors.hpp"
 #include "test_support.hpp"
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <sstream>
 
 using namespace talus::pipeline;
 using talus::pipeline::testing::ScratchDirectory;
@@ -83,4 +85,27 @@ TEST_CASE("missing, truncated and foreign checkpoint files are input errors nami
   const std::string text = (scratch.path() / "text.h5").string();
   std::ofstream(text) << "not hdf5\n";
   CHECK_THROWS_WITH(read_checkpoint(text, metadata), ContainsSubstring("not an HDF5 file"));
+}
+
+TEST_CASE("a growing output file resumes at the checkpoint's length", "[fast][checkpoint]") {
+  ScratchDirectory scratch;
+  const auto path = scratch.path() / "energy.csv";
+  std::uint64_t length = 0;
+  {
+    AtomicFile file(path);
+    file.stream() << "time_s,total_J\n0,1\n";
+    length = file.flushed_length();
+    file.stream() << "0.1,0.9\n";  // written after the checkpoint: the resumed run writes it again
+    file.flushed_length();
+  }  // the run dies here: the file keeps its .partial name
+  CHECK_FALSE(std::filesystem::exists(path));
+  AtomicFile resumed(path, AtomicFile::ResumeAt{length});
+  CHECK(resumed.flushed_length() == length);
+  resumed.stream() << "0.1,0.9\n0.2,0.8\n";
+  resumed.commit();
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  CHECK(text.str() == "time_s,total_J\n0,1\n0.1,0.9\n0.2,0.8\n");
+  CHECK_THROWS_WITH(AtomicFile(scratch.path() / "absent.csv", AtomicFile::ResumeAt{3}), ContainsSubstring("absent.csv.partial") && ContainsSubstring("missing"));
 }
