@@ -27,8 +27,16 @@ add_compile_options(-Wall -Wextra ${TALUS_ARCH_FLAGS})
 
 option(TALUS_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 if(TALUS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+# libFuzzer harnesses (fuzz/): clang only; the libraries get coverage instrumentation.
+option(TALUS_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
+if(TALUS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TALUS_FUZZ needs clang (configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # Before find_package(CGAL): CGAL's config declares BUILD_TESTING OFF otherwise.
@@ -56,6 +64,9 @@ add_subdirectory(mesh)
 add_subdirectory(coupling)
 add_subdirectory(pipeline)
 add_subdirectory(bench)
+if(TALUS_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(BUILD_TESTING)
   find_package(Catch2 3 REQUIRED)

@@ -1,0 +1,12 @@
+# libFuzzer harnesses (clang only; configure with -DTALUS_FUZZ=ON, which also
+# instruments the libraries with -fsanitize=fuzzer-no-link). Run by
+# scripts/sanitize-and-fuzz.sh for a bounded time over the corpora in
+# fuzz/corpus/<harness>/; findings become regression tests.
+foreach(harness scene_config raster_probe mesh_read)
+  add_executable(fuzz_${harness} fuzz_${harness}.cpp)
+  target_include_directories(fuzz_${harness} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+endforeach()
+target_link_libraries(fuzz_scene_config PRIVATE talus_pipeline)
+target_link_libraries(fuzz_raster_probe PRIVATE talus_ingest)
+target_link_libraries(fuzz_mesh_read PRIVATE talus_mesh)
