@@ -8,6 +8,7 @@
 #include "pipeline/config.hpp"
 #include "pipeline/config_schema.hpp"
 #include "pipeline/errors.hpp"
+#include "pipeline/gnuplot.hpp"
 #include "pipeline/report.hpp"
 #include "pipeline/run.hpp"
 #include "pipeline/terrain_inputs.hpp"
@@ -136,7 +137,8 @@ void define_commands(CLI::App& app, Arguments& arguments) {
   validate->add_flag("--print-schema-markdown", arguments.print_schema,
                      "Print the key-by-key reference (configs/README.md) instead");
 
-  auto* report = app.add_subcommand("report", "Write an HTML page comparing runs side by side");
+  auto* report = app.add_subcommand("report", "Write one self-contained HTML page comparing runs side by side "
+                                              "(summary table, gnuplot plots); needs gnuplot on PATH");
   report->add_option("RUN_DIR", arguments.report_runs, "Run directories (each with a summary.json)")->required();
   report->add_option("-o,--output", arguments.report_output, "HTML file to write")->required();
 
@@ -189,6 +191,9 @@ int run_command_line(int argc, char** argv) {
   } catch (const InputError& error) {
     spdlog::error("{}", error.what());
     return 2;
+  } catch (const PlotError& error) {  // gnuplot missing or failing: not bad input
+    spdlog::error("{}", error.what());
+    return 1;
   } catch (const std::exception& error) {
     spdlog::error("internal error: {}", error.what());
     return 1;

@@ -1,117 +1,88 @@
-// The HTML run report (see report.hpp). JSON is read with nlohmann::json,
-// keeping each file's key order so the rows follow the first run's summary.
+// `talus report` (see report.hpp): reads the runs, draws the figures in a
+// temporary directory, and assembles the page: the summary table, then one
+// section per figure, in the order of the paper's discussion (water entry in
+// time and space, deposit, energy, bonds). The page has no scripts and no
+// external resources: plots are base64 PNG data: URIs, the style is inline.
 #include "pipeline/report.hpp"
 
+#include "pipeline/atomic_file.hpp"
 #include "pipeline/errors.hpp"
+#include "pipeline/report_figures.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
 
-#include <algorithm>
-#include <fstream>
-#include <map>
-#include <sstream>
+#include <set>
 
 namespace talus::pipeline {
 namespace {
 
-using Json = nlohmann::ordered_json;
-
-void flatten(const Json& value, const std::string& prefix, std::vector<std::pair<std::string, std::string>>& out) {
-  if (value.is_object() && !value.empty()) {
-    for (const auto& [key, child] : value.items()) flatten(child, prefix.empty() ? key : prefix + "." + key, out);
-  } else if (value.is_string()) {
-    out.emplace_back(prefix, value.get<std::string>());
-  } else {
-    out.emplace_back(prefix, value.dump());
-  }
-}
-
-std::string escape_html(std::string_view text) {
-  std::string result;
-  for (const char character : text) {
-    switch (character) {
-      case '&': result += "&amp;"; break;
-      case '<': result += "&lt;"; break;
-      case '>': result += "&gt;"; break;
-      case '"': result += "&quot;"; break;
-      default: result += character;
-    }
-  }
-  return result;
-}
-
-// Row keys: every key of every run, in order of first appearance.
-std::vector<std::string> row_keys(const std::vector<RunSummary>& runs) {
-  std::vector<std::string> keys;
-  for (const auto& run : runs) {
-    for (const auto& [key, value] : run.values) {
-      if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
-    }
-  }
-  return keys;
-}
-
-std::string table_row(const std::string& key, const std::vector<std::map<std::string, std::string>>& columns) {
-  std::vector<std::string> cells;
-  for (const auto& column : columns) {
-    const auto found = column.find(key);
-    cells.push_back(found == column.end() ? "" : found->second);
-  }
-  const bool differs = std::adjacent_find(cells.begin(), cells.end(), std::not_equal_to<>()) != cells.end();
-  std::string row = fmt::format("<tr{}><th>{}</th>", differs ? " class=\"differs\"" : "", escape_html(key));
-  for (const auto& cell : cells) row += fmt::format("<td>{}</td>", escape_html(cell));
-  return row + "</tr>\n";
-}
+using report::Figure;
+using report::RunData;
 
 const char* page_style() {
-  return "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}"
+  return "body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse}"
          "th,td{border:1px solid #bbb;padding:0.25em 0.6em;text-align:left;font-variant-numeric:tabular-nums}"
-         "thead th{background:#eee}tr.differs td{background:#fff3c4}";
+         "thead th{background:#eee}tr.differs td{background:#fff3c4}tr.group th{background:#f6f6f6;font-weight:normal;"
+         "font-style:italic}section{margin-top:2.5em}p.caption{color:#444;max-width:60em}p.note{background:#f3f3f3;"
+         "border-left:4px solid #999;padding:0.5em 1em;max-width:60em}div.panels{display:flex;flex-wrap:wrap;gap:1em}"
+         "figure{margin:0}figcaption{font-size:0.9em;color:#444}img{max-width:100%;height:auto}";
+}
+
+// Legend names: each run's folder name, or the path as given where two runs share a folder name.
+void set_legends(std::vector<RunData>& runs) {
+  std::vector<std::string> names;
+  for (const auto& run : runs) {
+    auto path = run.directory.lexically_normal();
+    if (path.filename().empty()) path = path.parent_path();
+    names.push_back(path.filename().empty() ? run.label : path.filename().string());
+  }
+  const std::set<std::string> distinct(names.begin(), names.end());
+  for (std::size_t index = 0; index < runs.size(); ++index) runs[index].legend = distinct.size() == names.size() ? names[index] : runs[index].label;
+}
+
+std::string section_html(const Figure& figure) {
+  return fmt::format("<section id=\"{}\" class=\"figure\">\n<h2>{}</h2>\n<p class=\"caption\">{}</p>\n{}</section>\n", figure.id,
+                     escape_html(figure.title), escape_html(figure.caption), figure.body);
+}
+
+std::string page_html(const std::vector<RunData>& runs, const std::vector<Figure>& figures) {
+  std::vector<RunSummary> summaries;
+  std::string run_list;
+  for (const auto& run : runs) {
+    summaries.push_back(run.summary);
+    run_list += fmt::format("<li><b>{}</b>: {}</li>", escape_html(run.legend), escape_html(run.label));
+  }
+  std::string sections = section_html(Figure{"fig-summary", "Summary figures",
+                                              "summary.json of each run; keys carry their SI unit; \u2014: the run has no such figure. "
+                                              "Rows whose values differ between runs are highlighted.",
+                                              summary_table_html(summaries)});
+  for (const auto& figure : figures) sections += section_html(figure);
+  return fmt::format(
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Talus scenario comparison</title>\n"
+      "<style>{}</style>\n</head>\n<body>\n<h1>Talus scenario comparison</h1>\n"
+      "<p>{} run{}, generated by talus {}:</p>\n<ul>{}</ul>\n{}</body>\n</html>\n",
+      page_style(), runs.size(), runs.size() == 1 ? "" : "s", TALUS_VERSION, run_list, sections);
 }
 
 }  // namespace
 
-RunSummary read_run_summary(const std::filesystem::path& run_directory) {
-  const auto file = run_directory / "summary.json";
-  std::ifstream stream(file);
-  if (!stream) throw InputError(fmt::format("'{}' has no summary.json (is it a run directory?)", run_directory.string()));
-  Json document;
-  try {
-    document = Json::parse(stream);
-  } catch (const Json::parse_error& error) {
-    throw InputError(fmt::format("{}: invalid JSON: {}", file.string(), error.what()));
-  }
-  if (!document.is_object()) throw InputError(fmt::format("{}: expected a JSON object", file.string()));
-  RunSummary summary{run_directory.string(), {}};
-  flatten(document, "", summary.values);
-  return summary;
-}
-
-std::string report_html(const std::vector<RunSummary>& runs) {
-  std::vector<std::map<std::string, std::string>> columns;
-  std::string header = "<tr><th>key</th>";
-  for (const auto& run : runs) {
-    columns.emplace_back(run.values.begin(), run.values.end());
-    header += fmt::format("<th>{}</th>", escape_html(run.label));
-  }
-  std::string rows;
-  for (const auto& key : row_keys(runs)) rows += table_row(key, columns);
-  return fmt::format(
-      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>Talus report</title>\n"
-      "<style>{}</style>\n</head>\n<body>\n<h1>Talus run report</h1>\n"
-      "<p>{} run{}, generated by talus {}. Rows whose values differ between runs are highlighted.</p>\n"
-      "<table>\n<thead>{}</tr></thead>\n<tbody>\n{}</tbody>\n</table>\n</body>\n</html>\n",
-      page_style(), runs.size(), runs.size() == 1 ? "" : "s", TALUS_VERSION, header, rows);
-}
-
 void write_report(const std::vector<std::filesystem::path>& run_directories, const std::filesystem::path& output_file) {
-  std::vector<RunSummary> runs;
-  for (const auto& directory : run_directories) runs.push_back(read_run_summary(directory));
-  if (output_file.has_parent_path()) std::filesystem::create_directories(output_file.parent_path());
-  std::ofstream stream(output_file, std::ios::binary);
-  stream << report_html(runs);
-  if (!stream) throw InputError(fmt::format("cannot write '{}'", output_file.string()));
+  if (run_directories.empty()) throw InputError("report: at least one RUN_DIR is required");
+  std::vector<RunData> runs;
+  for (const auto& directory : run_directories) runs.push_back(report::read_run(directory));
+  set_legends(runs);
+  const TemporaryDirectory directory("report");
+  report::PlotWorkspace workspace(directory);
+  const std::vector<Figure> figures = {
+      report::cumulative_mass_figure(runs, workspace), report::entry_rate_figure(runs, workspace),
+      report::entry_map_figure(runs, workspace),       report::deposit_figure(runs, workspace),
+      report::energy_figure(runs, workspace),          report::bonds_figure(runs, workspace)};
+  const std::string page = page_html(runs, figures);
+  std::error_code error;
+  if (output_file.has_parent_path()) std::filesystem::create_directories(output_file.parent_path(), error);
+  if (error) throw InputError(fmt::format("cannot create the folder of '{}': {}", output_file.string(), error.message()));
+  write_file_atomically(output_file, page);
 }
 
 }  // namespace talus::pipeline

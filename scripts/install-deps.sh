@@ -12,6 +12,7 @@ packages=(
   libeigen3-dev libgdal-dev gdal-bin libcgal-dev
   libnetcdf-dev libnetcdf-c++4-dev netcdf-bin libhdf5-dev hdf5-tools
   libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev gnuplot-nox
+  libpng-dev chromium
 )
 backport_packages=(libcatch2-dev)
 

@@ -118,7 +118,7 @@ TEST_CASE("talus report puts summaries side by side", "[fast]") {
   CHECK(html.starts_with("<!DOCTYPE html>"));
   CHECK(contains(html, "<tr><th>scene</th><td>drop</td><td>drop</td></tr>"));
   CHECK(contains(html, "<tr class=\"differs\"><th>balls</th><td>1</td><td>2</td></tr>"));
-  CHECK(contains(html, "<th>energy.kinetic</th><td>1.5</td><td></td>"));
+  CHECK(contains(html, "<th>energy.kinetic</th><td>1.5</td><td>\u2014</td>"));  // an em dash: b has no such key
   CHECK(contains(html, "&lt;b&gt;bold&lt;/b&gt;"));
   CHECK_FALSE(contains(html, "<script"));
 }
