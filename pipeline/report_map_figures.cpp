@@ -51,9 +51,9 @@ std::string hillshade_layer(const RunData& run, PlotWorkspace& workspace, const 
 std::string map_axes(const RunData& run) {
   std::string axes = "set size ratio -1\nset xlabel 'x, m'\nset ylabel 'y, m'\nset key below\n";
   if (!run.terrain) axes += "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
-  if (run.terrain) {
+  if (run.terrain) {  // projected coordinates: whole metres, not 6.0001e+06
     const auto& dtm = run.terrain->dtm;
-    axes += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", number_text(dtm.origin_x), number_text(dtm.east_edge()),
+    axes += fmt::format("set format x '%.0f'\nset format y '%.0f'\nset xtics rotate by -30\nset xrange [{}:{}]\nset yrange [{}:{}]\n", number_text(dtm.origin_x), number_text(dtm.east_edge()),
                         number_text(dtm.south_edge()), number_text(dtm.origin_y));
   }
   return axes;
@@ -119,13 +119,14 @@ std::string entry_map_plot(const RunData& run, PlotWorkspace& workspace) {
                         "set cblabel 'mass of the entering ball, kg'\nset multiplot layout 1,2\n",
                         number_text(*lightest), number_text(top));
   std::vector<std::array<double, 3>> balls_then;
-  std::string then_title = "balls at the first entry (no trajectories.csv)";
+  std::string then_title, missing_balls = " (no trajectories.csv: balls not drawn)";
   if (run.at_first_entry) {
     for (std::size_t ball = 0; ball < run.at_first_entry->x.size(); ++ball)
       balls_then.push_back({run.at_first_entry->x[ball], run.at_first_entry->y[ball], run.at_first_entry->radius[ball]});
     then_title = fmt::format("balls at t = {:.4g} s (trajectories.csv)", run.at_first_entry->time);
+    missing_balls.clear();
   }
-  script += fmt::format("set title {}\n", gnuplot_quoted(fmt::format("{}: at the first entry, t = {:.4g} s", run.legend, first)));
+  script += fmt::format("set title {}\n", gnuplot_quoted(fmt::format("{}: at the first entry, t = {:.4g} s{}", run.legend, first, missing_balls)));
   script += plot_command({hill, circles_clause(workspace, name + "-then", balls_then, "#6d4c41", then_title),
                           entries_clause(workspace, name + "-first", first_entries, "first entry point")});
   std::vector<std::array<double, 3>> land, water;

@@ -92,7 +92,7 @@ std::string without_payloads(const std::string& html) {
 
 }  // namespace
 
-TEST_CASE("talus report draws every figure of two scenarios, each plot a non-blank PNG", "[fast][report]") {
+TEST_CASE("talus report draws every figure of two scenarios, each plot a non-blank PNG, in a self-contained page with the contract's table", "[fast][report]") {
   FakeReport report;
   INFO(report.result.output);
   REQUIRE(report.result.exit_code == 0);
@@ -128,11 +128,8 @@ TEST_CASE("talus report draws every figure of two scenarios, each plot a non-bla
   }
   // The maps have the hillshade under them: most of the map image is shaded, not white (> 30 % of pixels).
   CHECK(pixel_statistics(*decode_png(pngs[2])).non_white_fraction > 0.3);
-}
 
-TEST_CASE("talus report's page is self-contained and its table shows the contract's figures", "[fast][report]") {
-  FakeReport report;
-  REQUIRE(report.result.exit_code == 0);
+  // Self-contained (one report for both test parts: drawing it takes seconds).
   const std::string markup = without_payloads(report.html);
   CHECK_THAT(markup, !ContainsSubstring("<script") && !ContainsSubstring("<link") && !ContainsSubstring("@import") &&
                          !ContainsSubstring("url(") && !ContainsSubstring("http"));
