@@ -93,7 +93,7 @@ ball_count = 12
 
 }  // namespace
 
-TEST_CASE("the report opens in headless Chromium and its screenshot is not blank", "[slow][report]") {
+TEST_CASE("the report in headless Chromium: every figure in the parsed page, every plot decoded, the screenshot not blank", "[slow][report]") {
   if (std::system("command -v chromium > /dev/null 2>&1") != 0) {
     SKIP("chromium is not installed (Debian package chromium; scripts/install-deps.sh installs it)");
   }
