@@ -144,10 +144,10 @@ EffectEntry counted(std::string name, std::string description, Make make) {
           }};
 }
 
-}  // namespace
+std::mutex registry_mutex;
 
-const std::vector<EffectEntry>& effect_registry() {
-  static const std::vector<EffectEntry> registry = {
+std::vector<EffectEntry>& registry_entries() {
+  static std::vector<EffectEntry> registry = {
       counted("gravity", "body force m g (acceleration, m/s^2)",
               [](const EffectParameters& e) { return std::make_unique<Gravity>(e.vector("acceleration")); }),
 #ifndef TALUS_MINIMAL_ENGINE  // bench/: gravity only, to price switched-off effects
@@ -158,6 +158,17 @@ const std::vector<EffectEntry>& effect_registry() {
 #endif
   };
   return registry;
+}
+
+}  // namespace
+
+const std::vector<EffectEntry>& effect_registry() { return registry_entries(); }
+
+void register_effect(EffectEntry entry) {
+  std::lock_guard lock(registry_mutex);
+  for (const auto& existing : registry_entries())
+    if (existing.name == entry.name) throw std::invalid_argument("effect '" + entry.name + "' is already registered");
+  registry_entries().push_back(counted(entry.name, std::move(entry.description), std::move(entry.make)));
 }
 
 std::vector<std::string> effect_names() {

@@ -2,15 +2,20 @@
 // bonds and water entry), chosen by the scene by name from a registry and
 // built once into the step. An effect declares the hooks it needs; the step
 // visits only the effects registered for each hook, so an effect that is off
-// is never constructed and costs nothing.
+// is never constructed and costs nothing. Stages outside dem (coupling/)
+// register their own entries with register_effect, so the registry lists
+// every effect a scene may name while dem/ knows none of them.
 #pragma once
 
 #include "dem/contact_model.hpp"
 #include "dem/particles.hpp"
 
+#include <any>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +25,7 @@ enum EffectHook : unsigned {
   hook_body_force = 1u,        // adds forces after the contacts (gravity)
   hook_force_modifier = 2u,    // changes the summed forces before the second half-kick (local damping)
   hook_after_integration = 4u, // changes velocities after the step's integration (rolling resistance by sag)
+  hook_after_step = 8u,        // sees the finished step and may ask for balls to be removed (water entry)
 };
 
 class Effect {
@@ -30,6 +36,10 @@ class Effect {
   virtual void add_body_forces(Particles&) {}
   virtual void modify_forces(Particles&, double /*dt*/) {}
   virtual void after_integration(Particles&, const ContactModel&, double /*dt*/) {}
+  // At the end of the step (time in s): ids appended to `removals` are removed
+  // at once, recorded as RemovedBall with removal_reason().
+  virtual void after_step(const Particles&, double /*time*/, std::vector<std::int64_t>& /*removals*/) {}
+  virtual std::string removal_reason() const { return name(); }
   // Throws std::invalid_argument when the balls violate the effect's constraints.
   virtual void check(const Particles&) const {}
   virtual double dissipated_energy() const { return 0.0; }       // J, cumulative
@@ -38,12 +48,23 @@ class Effect {
   virtual void on_permute(const std::vector<std::int32_t>& /*kept_old_indices*/) {}
 };
 
-// Parameters of one effect as the scene gives them.
+// Parameters of one effect as the scene gives them. `objects` carries data
+// that is not a number or vector (a water body, a recorder shared with the
+// caller), for effects registered outside dem; object<T> throws when the key
+// is missing or holds another type.
 struct EffectParameters {
   std::map<std::string, double> numbers;
   std::map<std::string, Vector3> vectors;
+  std::map<std::string, std::any> objects;
   double number(const std::string& key) const;
   Vector3 vector(const std::string& key) const;
+  template <class T>
+  const T& object(const std::string& key) const {
+    const auto it = objects.find(key);
+    const T* value = it == objects.end() ? nullptr : std::any_cast<T>(&it->second);
+    if (!value) throw std::invalid_argument("effect parameter '" + key + "' is missing or of the wrong type");
+    return *value;
+  }
 };
 
 struct EffectEntry {
@@ -52,7 +73,12 @@ struct EffectEntry {
   std::function<std::unique_ptr<Effect>(const EffectParameters&)> make;
 };
 
+// The engine's own effects, then those registered from outside, in order.
 const std::vector<EffectEntry>& effect_registry();
+// Adds an entry (its constructions are counted like the engine's own); throws
+// std::invalid_argument when the name is taken. Call before running scenes:
+// registration is not meant to race with make_effect.
+void register_effect(EffectEntry entry);
 std::vector<std::string> effect_names();
 // Throws std::invalid_argument listing the valid names.
 std::unique_ptr<Effect> make_effect(const std::string& name, const EffectParameters& parameters);

@@ -36,6 +36,7 @@ Simulation::Simulation(Particles particles, std::vector<Wall> walls, const Conta
     if (effect->hooks() & hook_body_force) body_force_effects_.push_back(effect.get());
     if (effect->hooks() & hook_force_modifier) force_modifier_effects_.push_back(effect.get());
     if (effect->hooks() & hook_after_integration) after_integration_effects_.push_back(effect.get());
+    if (effect->hooks() & hook_after_step) after_step_effects_.push_back(effect.get());
   }
   critical_dt_ = contacts_->critical_time_step(particles_);
   if (settings_.time_step > 0.0) {
@@ -250,6 +251,19 @@ void Simulation::step(bool measure_energy) {
   second_half_step();
   for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, dt_);
   ++steps_;
+  if (!after_step_effects_.empty()) run_after_step_effects();
+}
+
+// Balls an after-step effect flags leave at once, so that what RemovedBall
+// records (time, position, velocity) is the state the effect saw.
+void Simulation::run_after_step_effects() {
+  std::vector<std::int64_t> removals;
+  for (Effect* effect : after_step_effects_) {
+    removals.clear();
+    effect->after_step(particles_, time_, removals);
+    if (!removals.empty()) remove_balls(removals, effect->removal_reason());
+  }
+  if (!pending_removals_.empty()) rebuild();
 }
 
 void Simulation::run_steps(std::uint64_t steps) {
@@ -269,8 +283,7 @@ void Simulation::remove_wall(std::size_t wall) {
 }
 
 void Simulation::remove_balls(const std::vector<std::int64_t>& ids, const std::string& reason) {
-  pending_removals_.insert(pending_removals_.end(), ids.begin(), ids.end());
-  pending_reason_ = reason;
+  for (const std::int64_t id : ids) pending_removals_.emplace(id, reason);  // the first reason given stays
 }
 
 namespace {
@@ -287,16 +300,16 @@ void Simulation::rebuild() {
   std::vector<std::int32_t> kept;
   kept.reserve(particles_.size());
   const std::size_t before = removed_.size();
-  std::sort(pending_removals_.begin(), pending_removals_.end());
+  const bool any_requested = !pending_removals_.empty();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     const bool outside = settings_.domain && !settings_.domain->contains(particles_.position[i]);
-    const bool requested = std::binary_search(pending_removals_.begin(), pending_removals_.end(), particles_.id[i]);
-    if (!outside && !requested) {
+    const auto request = any_requested ? pending_removals_.find(particles_.id[i]) : pending_removals_.end();
+    if (!outside && request == pending_removals_.end()) {
       kept.push_back(static_cast<std::int32_t>(i));
       continue;
     }
     removed_.push_back({particles_.id[i], time_, particles_.position[i], particles_.velocity[i], particles_.radius[i],
-                        particles_.mass[i], outside ? "left the domain" : pending_reason_});
+                        particles_.mass[i], request != pending_removals_.end() ? request->second : "left the domain"});
   }
   pending_removals_.clear();
   if (removed_.size() != before) {
@@ -320,7 +333,7 @@ EnergyReport Simulation::energy() const {
   }
   for (const auto& effect : effects_) {
     report.potential += effect->potential_energy(particles_);
-    if (effect->hooks() != hook_body_force) report.dissipated[effect->name()] = effect->dissipated_energy();
+    if (effect->hooks() & (hook_force_modifier | hook_after_integration)) report.dissipated[effect->name()] = effect->dissipated_energy();
   }
   report.elastic = last_elastic_;
   report.dissipated["normal_damping"] = contact_dissipation_.normal_damping;

@@ -1,8 +1,9 @@
 // The run-out engine: balls, walls, one contact model and the list of
 // whole-step effects, advanced by velocity Verlet (symplectic; exact for
 // free fall, no damping in free flight, paper 2.1). Owns the neighbour
-// search, the removal of balls that leave the domain, wall removal at the
-// release time, the NaN guard and the energy ledger.
+// search, the removal of balls that leave the domain or that an after-step
+// effect asks to remove (water entry), wall removal at the release time, the
+// NaN guard and the energy ledger.
 #pragma once
 
 #include "dem/contact_model.hpp"
@@ -80,6 +81,8 @@ class Simulation {
   EnergyReport energy() const;
   // Removes the balls with these ids at the next step (recorded with the reason).
   void remove_balls(const std::vector<std::int64_t>& ids, const std::string& reason);
+  // The effects of the run, in the order given (for callers that need one back).
+  const std::vector<std::unique_ptr<Effect>>& effects() const { return effects_; }
   void remove_wall(std::size_t wall);
 
  private:
@@ -88,21 +91,21 @@ class Simulation {
   void second_half_step();
   void rebuild();
   void remove_walls_due();
+  void run_after_step_effects();
   [[noreturn]] void report_non_finite() const;
 
   Particles particles_;
   std::vector<Wall> walls_;
   std::unique_ptr<ContactModel> contacts_;
   std::vector<std::unique_ptr<Effect>> effects_;
-  std::vector<Effect*> body_force_effects_, force_modifier_effects_, after_integration_effects_;
+  std::vector<Effect*> body_force_effects_, force_modifier_effects_, after_integration_effects_, after_step_effects_;
   SimulationSettings settings_;
   NeighbourSearch search_;
   double critical_dt_ = 0, dt_ = 0, time_ = 0;
   std::uint64_t steps_ = 0;
   bool rebuild_requested_ = false;
   bool forces_cleared_ = false;  // first_half_step zeroed force and torque once it had used them
-  std::vector<std::int64_t> pending_removals_;
-  std::string pending_reason_;
+  std::map<std::int64_t, std::string> pending_removals_;  // id -> reason
   std::vector<RemovedBall> removed_;
   double removed_energy_ = 0;
   ContactStepTally tally_;

@@ -107,12 +107,26 @@ struct RollingResistanceConfig {
   std::optional<double> coefficient;  // μ_r, set for law RollingSpring
 };
 
+enum class WaterEntryRule { Centre, LowestPoint };
+
+// Water entry into the scene's [water] body (coupling/, issue 5).
+struct WaterEffectConfig {
+  WaterEntryRule entry_rule = WaterEntryRule::Centre;
+  bool continue_under_water = false;  // after_entry = "continue": buoyancy and drag, no removal
+  double drag_coefficient = 0.47;     // C_d, continue only
+  double water_density = 1000.0;      // kg/m³, continue only
+  std::optional<double> cell_size;    // m, source grid; absent: the terrain cell size
+  double output_interval = 1.0;       // s
+  bool dtopo = false;                 // write water_entry.dtopo
+};
+
 // An effect is on exactly when its member is set.
 struct EffectsConfig {
   std::optional<GravityConfig> gravity;
   std::optional<ViscousDampingConfig> viscous_damping;
   std::optional<LocalDampingConfig> local_damping;
   std::optional<RollingResistanceConfig> rolling_resistance;
+  std::optional<WaterEffectConfig> water;
 };
 
 struct BallConfig {

@@ -30,6 +30,7 @@ class CrossChecker {
     check_walls();
     check_domain();
     check_release();
+    check_water_effect();
   }
 
  private:
@@ -224,6 +225,12 @@ class CrossChecker {
     if (low && high && *low > *high) {
       diagnostics_.error(region("release.r_min"), fmt::format("release.r_min = {} m must be <= release.r_max = {} m", *low, *high));
     }
+  }
+
+  void check_water_effect() {
+    if (!node("effects.water") || (root_.contains("terrain") && root_.contains("water"))) return;
+    diagnostics_.error(region("effects.water"), "[effects.water] needs a [terrain] scene with a [water] body (level) to "
+                                                "enter; add them or remove [effects.water]");
   }
 
   const toml::table& root_;

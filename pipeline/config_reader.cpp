@@ -81,6 +81,19 @@ EffectsConfig read_effects(const toml::table& table) {
         text(*rolling, "law") == "rolling_spring" ? RollingResistanceLaw::RollingSpring : RollingResistanceLaw::Sag,
         optional_number(*rolling, "sag"), optional_number(*rolling, "coefficient")};
   }
+  if (const auto* water = optional_table(table, "water")) {
+    WaterEffectConfig config;
+    config.entry_rule = text(*water, "entry_rule") == "lowest_point" ? WaterEntryRule::LowestPoint : WaterEntryRule::Centre;
+    config.continue_under_water = text(*water, "after_entry") == "continue";
+    if (config.continue_under_water) {
+      config.drag_coefficient = number(*water, "drag_coefficient");
+      config.water_density = number(*water, "water_density");
+    }
+    config.cell_size = optional_number(*water, "cell_size");
+    config.output_interval = number(*water, "output_interval");
+    config.dtopo = water->at("dtopo").value<bool>().value();
+    effects.water = config;
+  }
   return effects;
 }
 

@@ -147,8 +147,34 @@ std::vector<TableSpec> effect_tables() {
                  .doc = "Rolling resistance coefficient μ_r."}}},
       {.path = "effects.bonds", .presence = TablePresence::Reserved,
        .doc = "Cohesive bonds between balls."},
-      {.path = "effects.water", .presence = TablePresence::Reserved,
-       .doc = "Buoyancy and drag of balls below the [water] level."},
+      {.path = "effects.water", .presence = TablePresence::Optional,
+       .doc = "Water entry into the [water] body of a [terrain] scene: each ball's entry is an event "
+              "(water_entry_events.csv), binned into the tsunami source water_entry.nc (and water_entry.dtopo "
+              "for GeoClaw) on a grid and interval; see README.md, \"Water entry and tsunami source\".",
+       .keys = {{.name = "entry_rule", .type = Choice, .default_value = std::string("centre"),
+                 .choices = {"centre", "lowest_point"},
+                 .doc = "A ball enters when its centre (centre) or its lowest point, centre - radius "
+                        "(lowest_point), is at or below the water level over a cell of the water body."},
+                {.name = "after_entry", .type = Choice, .default_value = std::string("remove"),
+                 .choices = {"remove", "continue"},
+                 .doc = "remove: the ball leaves the run on entry (removed_balls.csv reason \"water\"), as the "
+                        "paper counts mass reaching the water; continue: it goes on under buoyancy and quadratic drag "
+                        "and settles on the bed."},
+                {.name = "drag_coefficient", .type = Float, .default_value = 0.47, .minimum = at_least(0),
+                 .applies_when = Condition{"after_entry", "continue"},
+                 .doc = "Drag coefficient C_d of the force 1/2 rho_w C_d A |v| v (A = pi r², times the submerged "
+                        "fraction); 0.47 is a sphere's at high Reynolds number."},
+                {.name = "water_density", .type = Float, .unit = "kg/m³", .default_value = 1000.0,
+                 .minimum = above(0), .applies_when = Condition{"after_entry", "continue"},
+                 .doc = "Density rho_w of the water, for buoyancy and drag (1025 for sea water)."},
+                {.name = "cell_size", .type = Float, .unit = "m", .minimum = above(0),
+                 .doc = "Cell size of the source grid, aligned on the terrain grid's north-west corner and covering "
+                        "the water body; absent: the terrain cell size."},
+                {.name = "output_interval", .type = Float, .unit = "s", .default_value = 1.0, .minimum = above(0),
+                 .doc = "Time step of the source grid and series (water_entry.nc, .dtopo, water_entry_series.csv)."},
+                {.name = "dtopo", .type = Boolean, .default_value = false,
+                 .doc = "Also write water_entry.dtopo, GeoClaw dtopo type 3: cumulative thickness of entered "
+                        "solid per cell."}}},
   };
 }
 
@@ -250,6 +276,7 @@ std::vector<std::string> cross_check_texts() {
       "domain.min is below domain.max on every axis.",
       "release.r_min <= release.r_max.",
       "Exactly one of normal_ratio and restitution in each effects.viscous_damping sub-table.",
+      "[effects.water] needs a [terrain] scene with a [water] body.",
       "Input files exist; an error names the path as written and as resolved against the config file's folder.",
       "Warnings only: parameters the chosen contact laws ignore (e.g. youngs_modulus with the linear law), and a "
       "[[wall]] removal_time that is not before time.duration.",

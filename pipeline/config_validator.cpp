@@ -117,11 +117,20 @@ class Validator {
                                    quoted_list(candidates, "")));
   }
 
+  // The condition key's value, or its default when the file leaves it out.
+  static std::optional<std::string> condition_value(const KeySpec& key, const TableSpec& spec, const toml::table& table) {
+    if (auto value = table[key.applies_when->key].value<std::string>()) return value;
+    const KeySpec* condition_key = spec.key(key.applies_when->key);
+    if (condition_key && !table.contains(key.applies_when->key))
+      if (const auto* fallback = std::get_if<std::string>(&condition_key->default_value)) return *fallback;
+    return std::nullopt;
+  }
+
   // Whether the key applies; nullopt while its condition's choice key is
-  // absent or invalid (that key's own error is reported instead).
+  // absent without a default, or invalid (that key's own error is reported instead).
   static std::optional<bool> applies(const KeySpec& key, const TableSpec& spec, const toml::table& table) {
     if (!key.applies_when) return true;
-    const auto value = table[key.applies_when->key].value<std::string>();
+    const auto value = condition_value(key, spec, table);
     const KeySpec* condition_key = spec.key(key.applies_when->key);
     if (!value || !condition_key) return std::nullopt;
     const auto& choices = condition_key->choices;
@@ -132,9 +141,11 @@ class Validator {
   void validate_value(const toml::node& node, const KeySpec& key, const TableSpec& spec, const toml::table& table,
                       const std::string& shown) {
     if (applies(key, spec, table) == false) {
+      const toml::node* condition = table.get(key.applies_when->key);
+      const std::string here = condition ? node_value_text(*condition)
+                                         : fmt::format("\"{}\" by default", condition_value(key, spec, table).value_or(""));
       diagnostics_.error(node.source(), fmt::format("{} applies only when {} = \"{}\" (here {} = {})", shown,
-                                                    key.applies_when->key, key.applies_when->equals,
-                                                    key.applies_when->key, node_value_text(*table.get(key.applies_when->key))));
+                                                    key.applies_when->key, key.applies_when->equals, key.applies_when->key, here));
       return;
     }
     switch (key.type) {

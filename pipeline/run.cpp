@@ -1,7 +1,8 @@
 // `talus run` for a scene: builds the engine from the scene, steps it to the
 // scene's duration while writing the energy series and trajectories at their
-// intervals, logs progress, and writes summary.json. The log goes to the
-// console and to run.log in the run directory.
+// intervals, logs progress, and writes summary.json (with the water-entry
+// figures when the scene has the coupling, whose files it writes too). The
+// log goes to the console and to run.log in the run directory.
 #include "pipeline/run.hpp"
 
 #include "mesh/mesh_io.hpp"
@@ -9,6 +10,7 @@
 #include "pipeline/config.hpp"
 #include "pipeline/run_outputs.hpp"
 #include "pipeline/scene_builder.hpp"
+#include "pipeline/water_coupling.hpp"
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -49,8 +51,17 @@ double max_speed(const dem::Particles& p) {
   return speed;
 }
 
+// The water-entry figures (issue 5); null where a figure has no value.
+void add_water_entry_figures(nlohmann::ordered_json& j, const coupling::EntryTotals& totals) {
+  j["entered_mass_kg"] = totals.mass;
+  j["entered_volume_m3"] = totals.volume;
+  j["first_entry_time_s"] = totals.first_time ? nlohmann::ordered_json(*totals.first_time) : nlohmann::ordered_json(nullptr);
+  j["peak_entry_rate_kg_s"] = totals.peak_rate;
+  j["water_entry_events"] = totals.event_count;
+}
+
 std::string summary_json(const SceneConfig& config, const dem::Simulation& sim, std::size_t initial_balls, double wall_seconds,
-                         double initial_energy, double peak_speed) {
+                         double initial_energy, double peak_speed, const std::optional<coupling::EntryTotals>& water) {
   nlohmann::ordered_json j;
   const dem::EnergyReport e = sim.energy();
   j["scene"] = config.scene.name;
@@ -71,6 +82,7 @@ std::string summary_json(const SceneConfig& config, const dem::Simulation& sim, 
   j["energy_initial_J"] = initial_energy;
   j["energy_final_J"] = e.total();
   j["kinetic_energy_final_J"] = e.kinetic_translation + e.kinetic_rotation;
+  if (water) add_water_entry_figures(j, *water);
   return j.dump(2) + "\n";
 }
 
@@ -95,7 +107,8 @@ void run_scene(const SceneConfig& config, const RunOptions& options) {
     ~DefaultLoggerScope() { spdlog::set_default_logger(previous); }
   } default_logger_scope;
   spdlog::set_default_logger(log);
-  auto simulation = build_simulation(config, options.threads);
+  std::optional<WaterCoupling> water;
+  auto simulation = build_simulation(config, options.threads, &water);
   dem::Simulation& sim = *simulation;
   const std::size_t initial_balls = sim.particles().size();
   log->info("scene '{}' from {}: {} balls, {} walls, contact model {}, effects [{}]", config.scene.name, config.source_file.string(),
@@ -130,7 +143,14 @@ void run_scene(const SceneConfig& config, const RunOptions& options) {
   }
   const double wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   peak_speed = std::max(peak_speed, max_speed(sim.particles()));
-  outputs.finish(sim, summary_json(config, sim, initial_balls, wall_seconds, initial_energy, peak_speed));
+  std::optional<coupling::EntryTotals> water_totals;
+  if (water) {
+    water_totals = write_water_entry_outputs(*water, directory, sim.time());
+    log->info("water entry: {} balls, {:.6g} kg, {:.6g} m³ entered; peak rate {:.6g} kg/s; source in water_entry.nc{}",
+              water_totals->event_count, water_totals->mass, water_totals->volume, water_totals->peak_rate,
+              water->dtopo ? " and water_entry.dtopo" : "");
+  }
+  outputs.finish(sim, summary_json(config, sim, initial_balls, wall_seconds, initial_energy, peak_speed, water_totals));
   log->info("done: {} steps in {:.3g} s, {} balls removed; outputs in {}", sim.step_count(), wall_seconds, sim.removed_balls().size(),
             directory.string());
   log->flush();

@@ -125,7 +125,7 @@ dem::ContactSetup contact_setup_from(const SceneConfig& config) {
   return setup;
 }
 
-std::unique_ptr<dem::Simulation> build_simulation(const SceneConfig& config, int threads) {
+std::unique_ptr<dem::Simulation> build_simulation(const SceneConfig& config, int threads, std::optional<WaterCoupling>* water) {
   if (config.release && !config.terrain)
     throw InputError(fmt::format("{}: [release] needs a [terrain] table (dtm, detachment)", config.source_file.string()));
   dem::SimulationSettings settings;
@@ -135,15 +135,20 @@ std::unique_ptr<dem::Simulation> build_simulation(const SceneConfig& config, int
   if (config.domain) settings.domain = dem::Box{vector_of(config.domain->min), vector_of(config.domain->max)};
   auto particles = particles_from(config);
   auto walls = walls_from(config);
+  std::optional<TerrainScene> terrain;
   if (config.terrain) {
-    TerrainScene terrain = build_terrain_scene(config, threads);
-    for (const auto& line : terrain.report_lines) spdlog::info("{}", line);
-    for (const auto& ball : terrain.balls) particles.add(ball);
-    for (auto& wall : terrain.walls) walls.push_back(std::move(wall));
-    if (!config.domain) settings.domain = terrain.domain;
+    terrain = build_terrain_scene(config, threads);
+    for (const auto& line : terrain->report_lines) spdlog::info("{}", line);
+    for (const auto& ball : terrain->balls) particles.add(ball);
+    for (auto& wall : terrain->walls) walls.push_back(std::move(wall));
+    if (!config.domain) settings.domain = terrain->domain;
   }
   const dem::ContactSetup setup = contact_setup_from(config);
   auto effects = effects_from(config);
+  std::string water_note;
+  auto coupling = add_water_coupling(config, terrain ? &terrain->inputs : nullptr, effects, water_note);
+  spdlog::info("{}", water_note);
+  if (water) *water = std::move(coupling);
   try {
     // First without the explicit step, to learn the stable limit and name it in the scene's terms.
     if (config.time.dt) {

@@ -16,15 +16,18 @@ namespace talus::pipeline {
 
 namespace {
 
-// The surface the rock slides on: the detachment over the release cells, the terrain elsewhere.
+// The surface the rock slides on: the detachment over the release cells, the
+// bed (bathymetry where given) under the water, the terrain elsewhere.
 dem::HeightGrid sliding_surface(const ingest::TerrainInputs& inputs) {
   dem::HeightGrid surface = inputs.terrain;
-  for (std::size_t cell = 0; cell < surface.elevations.size(); ++cell)
+  for (std::size_t cell = 0; cell < surface.elevations.size(); ++cell) {
+    if (inputs.bathymetry && inputs.water_mask[cell] != 0) surface.elevations[cell] = inputs.water_bed->elevations[cell];
     if (inputs.release_mask[cell] != 0) surface.elevations[cell] = inputs.detachment->elevations[cell];
+  }
   return surface;
 }
 
-// Cells on either side of the shoreline (the terrain crossing the water level
+// Cells on either side of the shoreline (the bed crossing the water level
 // between 4-neighbours): kept at full resolution, where the rock enters the water.
 void mark_shoreline(const dem::HeightGrid& terrain, double level, std::vector<std::uint8_t>& keep) {
   auto wet = [&](int column, int row) { return terrain.elevation(column, row) <= level; };
@@ -90,7 +93,7 @@ dem::Box footprint(const dem::HeightGrid& grid, double reach) {
 TerrainScene build_terrain_scene(const SceneConfig& config, int threads) {
   const std::string file = config.source_file.string();
   if (!config.release) throw InputError(fmt::format("{}: a [terrain] scene needs a [release] table (r_min, r_max, ball_count)", file));
-  const ingest::TerrainInputs inputs = ingest_scene_terrain(config);
+  ingest::TerrainInputs inputs = ingest_scene_terrain(config);
   if (!inputs.detachment || inputs.release_mask.empty())
     throw InputError(fmt::format("{}: terrain.detachment is needed to know the release volume", file));
   TerrainScene scene;
@@ -99,8 +102,10 @@ TerrainScene build_terrain_scene(const SceneConfig& config, int threads) {
     mesh::MeshOptions mesh_options;
     mesh_options.vertical_tolerance = config.terrain->mesh_tolerance;
     mesh_options.keep_full_resolution = inputs.release_mask;
-    if (inputs.water_level) mark_shoreline(inputs.terrain, *inputs.water_level, mesh_options.keep_full_resolution);
-    mesh::MeshResult surface = mesh::mesh_height_grid(sliding_surface(inputs), mesh_options);
+    if (inputs.water_level) mark_shoreline(*inputs.water_bed, *inputs.water_level, mesh_options.keep_full_resolution);
+    const dem::HeightGrid surface_grid = sliding_surface(inputs);
+    scene.domain = footprint(surface_grid, 10.0 * config.release->r_max);
+    mesh::MeshResult surface = mesh::mesh_height_grid(surface_grid, mesh_options);
     scene.report_lines.push_back("sliding surface: " + mesh::summary(surface.report));
     scene.walls.push_back(dem::make_mesh_wall("sliding_surface", std::move(surface.mesh)));
 
@@ -111,7 +116,7 @@ TerrainScene build_terrain_scene(const SceneConfig& config, int threads) {
   } catch (const std::invalid_argument& error) {
     throw InputError(fmt::format("{}: filling the release volume: {}", file, error.what()));
   }
-  scene.domain = footprint(inputs.terrain, 10.0 * config.release->r_max);
+  scene.inputs = std::move(inputs);
   return scene;
 }
 
