@@ -2,7 +2,8 @@
 //   dimensions  time (unlimited), y, x, nv (2, for the bounds)
 //   x, y        cell centres, projection_x/y_coordinate in m; y from north to
 //               south, as the rows are stored (GDAL, xarray and QGIS read it)
-//   crs         grid mapping: crs_wkt (and GDAL's spatial_ref, GeoTransform)
+//   crs         grid mapping: crs_wkt (and GDAL's spatial_ref, GeoTransform),
+//               with grid_mapping_name and CF parameters where ingest named them
 //   time        interval mid-points, s since release, with time_bnds; units
 //               "s" because "seconds since release" is not a UDUNITS
 //               reference time and would stop xarray's time decoding
@@ -52,6 +53,8 @@ void put_crs(NcFile& file, const EntrySource& source, const SourceMetadata& meta
   const dem::GridGeometry& grid = source.grid;
   NcVar crs = file.addVar("crs", netCDF::ncInt);
   crs.putAtt("long_name", "coordinate reference system of x and y: " + metadata.crs_name);
+  if (!metadata.grid_mapping_name.empty()) crs.putAtt("grid_mapping_name", metadata.grid_mapping_name);
+  for (const auto& [name, value] : metadata.grid_mapping_parameters) crs.putAtt(name, netCDF::ncDouble, value);
   crs.putAtt("crs_wkt", metadata.crs_wkt);
   crs.putAtt("spatial_ref", metadata.crs_wkt);  // GDAL's own name for it
   crs.putAtt("GeoTransform", fmt::format("{:.17g} {:.17g} 0 {:.17g} 0 {:.17g}", grid.origin_x, grid.dx, grid.origin_y, -grid.dy));

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace talus::coupling {
@@ -31,6 +32,8 @@ struct SourceMetadata {
   std::string talus_version;
   std::string crs_wkt;              // the grid's CRS, WKT2 from the ingest stage (GDAL)
   std::string crs_name;             // e.g. "WGS 84 / UTM zone 33N"
+  std::string grid_mapping_name;    // CF-1.8 name of the projection ("transverse_mercator"); empty: WKT only
+  std::vector<std::pair<std::string, double>> grid_mapping_parameters;  // CF attribute names, degrees and metres
   double water_level = 0.0;         // m
   std::string entry_rule;           // "centre" | "lowest_point"
   std::string after_entry;          // "remove" | "continue"

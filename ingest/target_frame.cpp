@@ -43,6 +43,24 @@ std::string wkt_of(const OGRSpatialReference& crs) {
 
 std::string name_of(const OGRSpatialReference& crs) { return crs.GetName() != nullptr ? crs.GetName() : "unnamed"; }
 
+// CF-1.8 Appendix F attributes of a Transverse Mercator CRS (every UTM zone);
+// no name for other projections.
+CfGridMapping cf_grid_mapping_of(const OGRSpatialReference& crs) {
+  CfGridMapping mapping;
+  const char* projection = crs.GetAttrValue("PROJECTION");
+  if (projection == nullptr || std::string(projection) != SRS_PT_TRANSVERSE_MERCATOR) return mapping;
+  mapping.name = "transverse_mercator";
+  mapping.parameters = {{"scale_factor_at_central_meridian", crs.GetNormProjParm(SRS_PP_SCALE_FACTOR, 1.0)},
+                        {"longitude_of_central_meridian", crs.GetNormProjParm(SRS_PP_CENTRAL_MERIDIAN, 0.0)},
+                        {"latitude_of_projection_origin", crs.GetNormProjParm(SRS_PP_LATITUDE_OF_ORIGIN, 0.0)},
+                        {"false_easting", crs.GetNormProjParm(SRS_PP_FALSE_EASTING, 0.0)},
+                        {"false_northing", crs.GetNormProjParm(SRS_PP_FALSE_NORTHING, 0.0)},
+                        {"semi_major_axis", crs.GetSemiMajor()},
+                        {"inverse_flattening", crs.GetInvFlattening()},
+                        {"longitude_of_prime_meridian", crs.GetPrimeMeridian()}};
+  return mapping;
+}
+
 bool is_metric_projected(const OGRSpatialReference& crs) {
   return crs.IsProjected() && std::abs(crs.GetLinearUnits() - 1.0) < 1e-12;
 }
@@ -184,6 +202,7 @@ TargetFrame choose_target_frame(const std::string& terrain_path, const std::opti
   TargetFrame frame;
   frame.crs_wkt = wkt_of(crs);
   frame.crs_name = name_of(crs);
+  frame.grid_mapping = cf_grid_mapping_of(crs);
   frame.geometry = terrain_grid(terrain_path, *terrain, terrain_crs, crs, frame.crs_wkt);
   if (area_of_interest) frame.geometry = clip_to_area(terrain_path, frame.geometry, *area_of_interest);
   return frame;

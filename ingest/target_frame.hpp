@@ -16,6 +16,7 @@ struct TargetFrame {
   dem::GridGeometry geometry;
   std::string crs_wkt;   // WKT2 (2019), one line
   std::string crs_name;
+  CfGridMapping grid_mapping;
 };
 
 // The target CRS (request.target_crs, else the terrain's own if projected in

@@ -225,6 +225,7 @@ TerrainInputs ingest_terrain(const IngestRequest& request) {
   TerrainInputs inputs;
   inputs.crs_wkt = frame.crs_wkt;
   inputs.crs_name = frame.crs_name;
+  inputs.crs_grid_mapping = frame.grid_mapping;
   inputs.terrain = load_checked_raster("terrain", request.terrain, frame, {}, request.fill_nodata,
                                        inputs.filled_cell_count);
   if (request.detachment) {

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace talus::ingest {
@@ -63,9 +64,18 @@ struct ReleaseStatistics {
   double mean_thickness = 0.0;     // m, volume / area
 };
 
+// The target CRS as a CF-1.8 grid mapping (CF Appendix F), for the
+// projections CF names that Talus translates (transverse_mercator, so every
+// UTM zone); name empty for others, which files then describe by WKT only.
+struct CfGridMapping {
+  std::string name;                                      // grid_mapping_name
+  std::vector<std::pair<std::string, double>> parameters;  // degrees and metres, CF attribute names
+};
+
 struct TerrainInputs {
   std::string crs_wkt;   // target CRS, WKT2 (2019), one line
   std::string crs_name;  // e.g. "WGS 84 / UTM zone 25S"
+  CfGridMapping crs_grid_mapping;
   // The terrain on the common grid; every other grid and mask below has its
   // geometry. NaN only outside the terrain's footprint (a reprojected raster's
   // corners), never inside it.

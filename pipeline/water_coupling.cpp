@@ -40,6 +40,8 @@ coupling::SourceMetadata source_metadata(const SceneConfig& config, const ingest
   metadata.talus_version = TALUS_VERSION;
   metadata.crs_wkt = inputs.crs_wkt;
   metadata.crs_name = inputs.crs_name;
+  metadata.grid_mapping_name = inputs.crs_grid_mapping.name;
+  metadata.grid_mapping_parameters = inputs.crs_grid_mapping.parameters;
   metadata.water_level = *inputs.water_level;
   metadata.entry_rule = water.entry_rule == WaterEntryRule::LowestPoint ? "lowest_point" : "centre";
   metadata.after_entry = water.continue_under_water ? "continue" : "remove";

@@ -179,9 +179,17 @@ TEST_CASE("a terrain run into a lake writes the source, and every account of the
   double grid_mass = 0.0;
   for (const double m : mass) grid_mass += m;
   CHECK_THAT(grid_mass, WithinRel(event_mass, 1e-12));
-  std::string rule;
+  std::string rule, mapping;
   nc.getAtt("entry_rule").getValues(rule);
   CHECK(rule == "centre");
+  // The ingest CRS (UTM zone 33N from the .prj files) as a CF grid mapping.
+  nc.getVar("crs").getAtt("grid_mapping_name").getValues(mapping);
+  CHECK(mapping == "transverse_mercator");
+  double meridian = 0.0, scale = 0.0;
+  nc.getVar("crs").getAtt("longitude_of_central_meridian").getValues(&meridian);
+  nc.getVar("crs").getAtt("scale_factor_at_central_meridian").getValues(&scale);
+  CHECK(meridian == 15.0);
+  CHECK(scale == 0.9996);
   CHECK_THAT(text_of(directory / "run.log"), ContainsSubstring("water entry: level 50 m"));
 }
 

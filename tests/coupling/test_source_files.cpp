@@ -71,6 +71,8 @@ SourceMetadata metadata() {
   m.talus_version = "0.1.0";
   m.crs_wkt = utm_33_north;
   m.crs_name = "WGS 84 / UTM zone 33N";
+  m.grid_mapping_name = "transverse_mercator";
+  m.grid_mapping_parameters = {{"longitude_of_central_meridian", 15.0}, {"false_easting", 500000.0}};
   m.water_level = 0.0;
   m.entry_rule = "centre";
   m.after_entry = "remove";
@@ -146,6 +148,10 @@ TEST_CASE("water_entry.nc reads back with netcdf-cxx4: CF dimensions, coordinate
   CHECK(text_attribute(nc.getVar("y"), "standard_name") == "projection_y_coordinate");
   CHECK(text_attribute(nc.getVar("x"), "units") == "m");
   CHECK(text_attribute(nc.getVar("crs"), "crs_wkt") == utm_33_north);
+  CHECK(text_attribute(nc.getVar("crs"), "grid_mapping_name") == "transverse_mercator");
+  double meridian = 0.0;
+  nc.getVar("crs").getAtt("longitude_of_central_meridian").getValues(&meridian);
+  CHECK(meridian == 15.0);
   CHECK(text_attribute(nc.getVar("time"), "units") == "s");
   CHECK(text_attribute(nc.getVar("time"), "bounds") == "time_bnds");
   CHECK(values(nc.getVar("time"), 2) == std::vector<double>{0.5, 1.5});
