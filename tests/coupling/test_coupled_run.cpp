@@ -193,6 +193,23 @@ TEST_CASE("a terrain run into a lake writes the source, and every account of the
   CHECK_THAT(text_of(directory / "run.log"), ContainsSubstring("water entry: level 50 m"));
 }
 
+TEST_CASE("with after_entry = \"continue\" the entered balls stay in the run under buoyancy and drag", "[fast][coupled_run]") {
+  talus::test::ScratchDirectory scratch("continue-run");
+  const long forces = dem::effect_construction_count("water_forces");
+  const auto directory =
+      run(scratch, "[water]\nlevel = 50.0\n[effects.water]\nafter_entry = \"continue\"\ndrag_coefficient = 0.8\n");
+  CHECK(dem::effect_construction_count("water_forces") == forces + 1);
+  const auto events = csv_rows(directory / "water_entry_events.csv");
+  CHECK(!events.empty());
+  for (const auto& r : csv_rows(directory / "removed_balls.csv")) CHECK(r[10] != "water");
+  std::ifstream summary_stream(directory / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_stream);
+  CHECK(summary["balls_removed"] == 0);
+  CHECK(summary["effects"] == nlohmann::json::array({"gravity", "water_entry", "water_forces"}));
+  CHECK(!std::filesystem::exists(directory / "water_entry.dtopo"));  // dtopo = false by default
+  CHECK_THAT(text_of(directory / "run.log"), ContainsSubstring("after entry continue"));
+}
+
 TEST_CASE("a terrain scene without a water body constructs no coupling, writes no source and says so", "[fast][coupled_run]") {
   talus::test::ScratchDirectory scratch("dry-run");
   const long entries = dem::effect_construction_count("water_entry"), forces = dem::effect_construction_count("water_forces");
