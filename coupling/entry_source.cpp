@@ -1,6 +1,8 @@
 // Binning of water-entry events onto the source grid (see entry_source.hpp).
 #include "coupling/entry_source.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -34,13 +36,27 @@ dem::GridGeometry source_grid(const WaterBody& body, double cell_size) {
   return grid;
 }
 
+std::size_t interval_count_for(double interval, double end_time) {
+  return std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(end_time / interval - 1e-9)));
+}
+
+void check_source_size(const dem::GridGeometry& grid, double interval, double duration) {
+  const double values = static_cast<double>(grid.cell_count()) * static_cast<double>(interval_count_for(interval, duration) + 1);
+  if (values > maximum_source_values)
+    throw std::invalid_argument(fmt::format("the source grid of {} x {} cells over {} intervals of {} s has {:.3g} values per "
+                                            "field, over the limit of {:.3g}: raise effects.water.cell_size (now {} m) or "
+                                            "output_interval",
+                                            grid.width, grid.height, interval_count_for(interval, duration), interval, values,
+                                            maximum_source_values, grid.dx));
+}
+
 EntrySource grid_entries(const std::vector<WaterEntryEvent>& events, const dem::GridGeometry& grid, double interval,
                          double end_time) {
   if (!(interval > 0.0)) throw std::invalid_argument("source output interval must be > 0 s");
   EntrySource source;
   source.grid = grid;
   source.interval = interval;
-  source.interval_count = std::max<std::size_t>(1, static_cast<std::size_t>(std::ceil(end_time / interval - 1e-9)));
+  source.interval_count = interval_count_for(interval, end_time);
   const std::size_t size = source.interval_count * grid.cell_count();
   for (auto* field : {&source.mass, &source.volume, &source.momentum_x, &source.momentum_y, &source.momentum_z})
     field->assign(size, 0.0);

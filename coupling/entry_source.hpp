@@ -22,6 +22,14 @@ namespace talus::coupling {
 // Throws std::invalid_argument when the body has no wet cell or the size is negative.
 dem::GridGeometry source_grid(const WaterBody& body, double cell_size);
 
+// The grid is held (and written) dense: intervals x cells values per field.
+inline constexpr double maximum_source_values = 2e7;  // per field, about 1.5 GB at the peak of writing
+// Intervals covering [0, end_time] (at least one).
+std::size_t interval_count_for(double interval, double end_time);
+// Throws std::invalid_argument naming effects.water.cell_size and
+// output_interval when a run of `duration` s would exceed maximum_source_values.
+void check_source_size(const dem::GridGeometry& grid, double interval, double duration);
+
 struct EntrySource {
   dem::GridGeometry grid;
   double interval = 1.0;            // s

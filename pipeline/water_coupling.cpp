@@ -83,6 +83,7 @@ std::optional<WaterCoupling> add_water_coupling(const SceneConfig& config, const
   WaterCoupling result;
   try {
     result.source_grid = coupling::source_grid(*body, water.cell_size.value_or(0.0));
+    coupling::check_source_size(result.source_grid, water.output_interval, config.time.duration);
   } catch (const std::invalid_argument& error) {
     throw InputError(fmt::format("{}: [effects.water]: {}", config.source_file.string(), error.what()));
   }

@@ -170,3 +170,12 @@ TEST_CASE("water_entry and water_forces are registry entries, constructed only w
   CHECK_THROWS_WITH(dem::make_effect("water_entry", dem::EffectParameters{}), Catch::Matchers::ContainsSubstring("settings"));
   CHECK_THROWS_WITH(dem::register_effect({"water_entry", "", nullptr}), Catch::Matchers::ContainsSubstring("already registered"));
 }
+
+TEST_CASE("a source grid too large to hold is refused naming the keys that shrink it", "[fast][water_entry]") {
+  const auto body = water_body(0.0, 4000, 2000, 1.0, 0.0, 2000.0);  // 8e6 wet cells of 1 m
+  const auto grid = source_grid(*body, 0.0);
+  CHECK(grid.cell_count() == 8000000);
+  CHECK_NOTHROW(check_source_size(grid, 10.0, 10.0));  // 1 interval (+1 for the run's last step): 1.6e7 values
+  CHECK_THROWS_WITH(check_source_size(grid, 1.0, 60.0), Catch::Matchers::ContainsSubstring("raise effects.water.cell_size"));
+  CHECK_NOTHROW(check_source_size(source_grid(*body, 10.0), 1.0, 60.0));  // 80000 cells x 61
+}
