@@ -66,6 +66,7 @@ std::string text_hash(const std::string& text) {
 
 std::optional<WaterCoupling> add_water_coupling(const SceneConfig& config, const ingest::TerrainInputs* inputs,
                                                 std::vector<std::unique_ptr<dem::Effect>>& effects, std::string& log_line) {
+  coupling::register_coupling_effects();  // every run's registry lists them; constructing is what costs
   if (!inputs || !inputs->water_level) {
     log_line = "water entry: the scene has no water body: no coupling effect is constructed and no tsunami source is written";
     return std::nullopt;
@@ -93,7 +94,6 @@ std::optional<WaterCoupling> add_water_coupling(const SceneConfig& config, const
   result.dtopo = water.dtopo;
   result.metadata = source_metadata(config, *inputs);
 
-  coupling::register_coupling_effects();
   dem::EffectParameters entry;
   entry.objects["settings"] = coupling::WaterEntrySettings{body, water.entry_rule == WaterEntryRule::LowestPoint
                                                                      ? coupling::EntryRule::lowest_point
