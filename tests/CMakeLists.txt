@@ -30,7 +30,7 @@ endfunction()
 talus_stage_tests(dem talus_dem)
 talus_stage_tests(ingest talus_ingest talus_mesh GDAL::GDAL)
 talus_stage_tests(mesh talus_mesh talus_ingest)
-talus_stage_tests(coupling talus_coupling)
+talus_stage_tests(coupling talus_coupling talus_pipeline netCDF::netcdf PkgConfig::NETCDF_CXX4 nlohmann_json::nlohmann_json)
 # The report tests decode PNGs (libpng) and write GeoTIFF DTMs with the ingest tests' writer.
 find_package(PNG REQUIRED)
 talus_stage_tests(pipeline talus_pipeline nlohmann_json::nlohmann_json hdf5::hdf5 GDAL::GDAL PNG::PNG)
