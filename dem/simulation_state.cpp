@@ -105,8 +105,14 @@ void Simulation::save_state(StateArchive& archive) const {
   archive.put_value("engine/steps", steps_);
   archive.put_value("engine/rebuild_requested", static_cast<std::uint8_t>(rebuild_requested_));
   archive.put_value("engine/forces_cleared", static_cast<std::uint8_t>(forces_cleared_));
-  archive.put("engine/pending_removals", pending_removals_);
-  archive.put_text("engine/pending_reason", pending_reason_);
+  std::vector<std::int64_t> pending_ids;
+  std::string pending_reasons;
+  for (const auto& [id, reason] : pending_removals_) {
+    pending_ids.push_back(id);
+    pending_reasons += reason + '\n';
+  }
+  archive.put("engine/pending_removals", pending_ids);
+  archive.put_text("engine/pending_reasons", pending_reasons);
   archive.put_value("engine/removed_energy", removed_energy_);
   archive.put_value("engine/contact_dissipation", contact_dissipation_);
   archive.put_value("engine/last_elastic", last_elastic_);
@@ -140,8 +146,9 @@ void Simulation::restore_state(const StateArchive& archive) {
   steps_ = archive.get_value<std::uint64_t>("engine/steps");
   rebuild_requested_ = archive.get_value<std::uint8_t>("engine/rebuild_requested") != 0;
   forces_cleared_ = archive.get_value<std::uint8_t>("engine/forces_cleared") != 0;
-  pending_removals_ = archive.get<std::int64_t>("engine/pending_removals");
-  pending_reason_ = archive.get_text("engine/pending_reason");
+  pending_removals_.clear();
+  std::istringstream pending_reasons(archive.get_text("engine/pending_reasons"));
+  for (const std::int64_t id : archive.get<std::int64_t>("engine/pending_removals")) std::getline(pending_reasons, pending_removals_[id]);
   removed_energy_ = archive.get_value<double>("engine/removed_energy");
   contact_dissipation_ = archive.get_value<DissipationTally>("engine/contact_dissipation");
   last_elastic_ = archive.get_value<double>("engine/last_elastic");
