@@ -76,7 +76,15 @@ class ComposedContactModel final : public ContactModel {
     lower_first_.swap(lower_first);
     keys_.swap(keys);
     ensure_wall_storage(particles.size());
+    if (exclusion_) map_exclusions();
   }
+
+  void set_pair_exclusion(const PairExclusion* exclusion) override {
+    exclusion_ = exclusion;
+    exclusion_version_ = exclusion ? exclusion->version() - 1 : 0;  // mapped at the next compute
+    entry_of_pair_.clear();
+  }
+  bool excludes_pairs() const override { return exclusion_ != nullptr; }
 
   void on_permute(const std::vector<std::int32_t>& kept) override {
     constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
@@ -98,6 +106,7 @@ class ComposedContactModel final : public ContactModel {
   void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                bool measure_energy, ContactStepTally& tally) override {
     ensure_wall_storage(particles.size());
+    if (exclusion_ && (exclusion_->version() != exclusion_version_ || entry_of_pair_.size() != keys_.size())) map_exclusions();
     compute_ball_ball(particles, search, dt, measure_energy, tally);
     compute_ball_wall(particles, search, walls, dt, measure_energy, tally);
   }
@@ -155,7 +164,15 @@ class ComposedContactModel final : public ContactModel {
     }
   }
 
+  // The exclusion's entry of each listed pair (-1: none), after a rebuild or a change of the entries.
+  void map_exclusions() {
+    entry_of_pair_.resize(keys_.size());
+    for (std::size_t k = 0; k < keys_.size(); ++k) entry_of_pair_[k] = exclusion_->entry_of(keys_[k].low, keys_[k].high);
+    exclusion_version_ = exclusion_->version();
+  }
+
   void compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy, ContactStepTally& tally);
+  template <bool Excluding>
   void ball_ball_range(std::size_t begin, std::size_t end, const Particles& p, const std::int32_t* __restrict first,
                        const std::int32_t* __restrict second, Vector3* __restrict force, Vector3* __restrict torque, double dt,
                        bool measure_energy, DissipationTally& local, double& elastic, std::size_t& contacts);
@@ -183,6 +200,9 @@ class ComposedContactModel final : public ContactModel {
   std::vector<History> wall_history_;
   std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;
   int buffered_threads_ = 1;  // threads whose ball-ball buffers compute_ball_wall still has to add
+  const PairExclusion* exclusion_ = nullptr;  // set only when the scene has contact bonds
+  std::uint64_t exclusion_version_ = 0;
+  std::vector<std::int32_t> entry_of_pair_;   // parallel to keys_, only with an exclusion
 };
 
 }  // namespace talus::dem

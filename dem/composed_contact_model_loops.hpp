@@ -13,6 +13,7 @@ namespace talus::dem {
 // pointers in registers; inside the OpenMP region GCC gave up inlining the
 // law's small Eigen helpers.
 template <class Law>
+template <bool Excluding>
 [[gnu::flatten]] void ComposedContactModel<Law>::ball_ball_range(std::size_t begin, std::size_t end, const Particles& p,
                                                                  const std::int32_t* __restrict first,
                                                                  const std::int32_t* __restrict second, Vector3* __restrict force,
@@ -28,7 +29,19 @@ template <class Law>
   std::uint8_t* __restrict touching = touching_.data();
   double elastic_sum = 0.0;
   std::size_t contact_count = 0;
+  [[maybe_unused]] const std::int32_t* __restrict entry_of_pair = Excluding ? entry_of_pair_.data() : nullptr;
+  [[maybe_unused]] const std::uint8_t* __restrict excluded = Excluding ? exclusion_->excluded() : nullptr;
   for (std::size_t k = begin; k < end; ++k) {
+    if constexpr (Excluding) {  // an intact contact bond carries this pair: no contact (and a fresh one once it breaks)
+      const std::int32_t entry = entry_of_pair[k];
+      if (entry >= 0 && excluded[entry]) {
+        if (touching[k]) {
+          touching[k] = 0;
+          history[k] = History{};
+        }
+        continue;
+      }
+    }
     const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
     const Vector3 offset = position[j] - position[i];
     const double radius_sum = radius[i] + radius[j];
@@ -86,7 +99,8 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
     const auto t = static_cast<std::size_t>(thread), team = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t base = pair_count / team, extra = pair_count % team;
     const std::size_t begin = t * base + std::min(t, extra), end = begin + base + (t < extra ? 1 : 0);
-    ball_ball_range(begin, end, p, first, second, force, torque, dt, measure_energy, local, elastic, contacts);
+    if (exclusion_) ball_ball_range<true>(begin, end, p, first, second, force, torque, dt, measure_energy, local, elastic, contacts);
+    else ball_ball_range<false>(begin, end, p, first, second, force, torque, dt, measure_energy, local, elastic, contacts);
     normal_damping += local.normal_damping;
     shear_damping += local.shear_damping;
     slip += local.slip;

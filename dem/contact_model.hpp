@@ -33,6 +33,21 @@ struct WallContactTable {
   std::vector<WallContactRecord> records;     // ball * capacity + slot
 };
 
+// Ball pairs whose whole interaction something else carries (intact contact
+// bonds, dem/bonds.hpp): the contact model skips them while they are marked.
+// A scene without such an effect never sets one, and the contact loop then
+// has no check at all (a separate instantiation of the loop).
+class PairExclusion {
+ public:
+  virtual ~PairExclusion() = default;
+  // The entry of the pair of balls with these ids (either order), or -1.
+  virtual std::int32_t entry_of(std::int64_t id_a, std::int64_t id_b) const = 0;
+  // Per entry: nonzero while the pair's contact is to be skipped.
+  virtual const std::uint8_t* excluded() const = 0;
+  // Changes whenever entries are added, dropped or renumbered.
+  virtual std::uint64_t version() const = 0;
+};
+
 struct ContactStepTally {
   DissipationTally dissipation;  // J, this step
   double elastic_energy = 0;     // J, stored in all springs now (only when asked)
@@ -54,6 +69,9 @@ class ContactModel {
   virtual void forget_wall(std::int32_t wall) = 0;
   // Number of current contacts of each ball (ball-ball and ball-wall).
   virtual std::vector<int> contact_counts(const Particles& particles, const NeighbourSearch& search) const = 0;
+  // Pairs to skip (nullptr: none); the object outlives the model's use of it.
+  virtual void set_pair_exclusion(const PairExclusion* exclusion) = 0;
+  virtual bool excludes_pairs() const = 0;
   // PFC's estimate: min over balls and contact families of sqrt(m/k), rotation included (Hertz: Rayleigh step).
   virtual double critical_time_step(const Particles& particles) const = 0;
 };

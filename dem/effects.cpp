@@ -134,17 +134,16 @@ std::map<std::string, long>& construction_counts() {
   return counts;
 }
 
+}  // namespace
+
 template <class Make>
 EffectEntry counted(std::string name, std::string description, Make make) {
   return {name, std::move(description), [name, make](const EffectParameters& parameters) -> std::unique_ptr<Effect> {
             auto effect = make(parameters);
-            std::lock_guard lock(counts_mutex);
-            ++construction_counts()[name];
+            count_effect_construction(name);
             return effect;
           }};
 }
-
-}  // namespace
 
 const std::vector<EffectEntry>& effect_registry() {
   static const std::vector<EffectEntry> registry = {
@@ -172,6 +171,11 @@ std::unique_ptr<Effect> make_effect(const std::string& name, const EffectParamet
   std::string valid;
   for (const auto& n : effect_names()) valid += (valid.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown effect '" + name + "'; valid: " + valid);
+}
+
+void count_effect_construction(const std::string& name) {
+  std::lock_guard lock(counts_mutex);
+  ++construction_counts()[name];
 }
 
 long effect_construction_count(const std::string& name) {

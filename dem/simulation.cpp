@@ -36,8 +36,14 @@ Simulation::Simulation(Particles particles, std::vector<Wall> walls, const Conta
     if (effect->hooks() & hook_body_force) body_force_effects_.push_back(effect.get());
     if (effect->hooks() & hook_force_modifier) force_modifier_effects_.push_back(effect.get());
     if (effect->hooks() & hook_after_integration) after_integration_effects_.push_back(effect.get());
+    if (effect->hooks() & hook_pair_force) pair_force_effects_.push_back(effect.get());
+    if (const PairExclusion* exclusion = effect->pair_exclusion()) {
+      if (contacts_->excludes_pairs()) throw std::invalid_argument("two effects exclude ball pairs from the contacts: at most one bond law per scene");
+      contacts_->set_pair_exclusion(exclusion);
+    }
   }
   critical_dt_ = contacts_->critical_time_step(particles_);
+  for (const auto& effect : effects_) critical_dt_ = effect->limit_time_step(critical_dt_, particles_);
   if (settings_.time_step > 0.0) {
     if (settings_.time_step > critical_dt_) {
       std::ostringstream message;
@@ -54,6 +60,12 @@ Simulation::Simulation(Particles particles, std::vector<Wall> walls, const Conta
   }
   rebuild();
   compute_forces(0.0, true);  // forces at t = 0; dt = 0 leaves the springs' history untouched
+}
+
+const Effect* Simulation::find_effect(const std::string& name) const {
+  for (const auto& effect : effects_)
+    if (effect->name() == name) return effect.get();
+  return nullptr;
 }
 
 std::vector<std::string> Simulation::effect_names() const {
@@ -73,7 +85,9 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   }
   forces_cleared_ = false;
   tally_ = ContactStepTally{};
+  for (Effect* effect : pair_force_effects_) effect->prepare_pairs(particles_, time_);
   contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_);
+  for (Effect* effect : pair_force_effects_) effect->add_pair_forces(particles_, time_, dt);
   contact_dissipation_.normal_damping += tally_.dissipation.normal_damping;
   contact_dissipation_.shear_damping += tally_.dissipation.shear_damping;
   contact_dissipation_.slip += tally_.dissipation.slip;
@@ -320,9 +334,10 @@ EnergyReport Simulation::energy() const {
   }
   for (const auto& effect : effects_) {
     report.potential += effect->potential_energy(particles_);
-    if (effect->hooks() != hook_body_force) report.dissipated[effect->name()] = effect->dissipated_energy();
+    report.elastic += effect->elastic_energy(particles_);
+    if (effect->hooks() != hook_body_force) report.dissipated[effect->dissipation_name()] = effect->dissipated_energy();
   }
-  report.elastic = last_elastic_;
+  report.elastic += last_elastic_;
   report.dissipated["normal_damping"] = contact_dissipation_.normal_damping;
   report.dissipated["shear_damping"] = contact_dissipation_.shear_damping;
   report.dissipated["slip"] = contact_dissipation_.slip;

@@ -72,6 +72,8 @@ class Simulation {
   const std::vector<RemovedBall>& removed_balls() const { return removed_; }
   const ContactModel& contact_model() const { return *contacts_; }
   std::vector<std::string> effect_names() const;
+  // The effect of that name, or nullptr (e.g. the bonds, for their records).
+  const Effect* find_effect(const std::string& name) const;
   const NeighbourSearch& neighbour_search() const { return search_; }
   std::vector<int> contact_counts() const { return contacts_->contact_counts(particles_, search_); }
   const ContactStepTally& last_step_tally() const { return tally_; }
@@ -94,7 +96,7 @@ class Simulation {
   std::vector<Wall> walls_;
   std::unique_ptr<ContactModel> contacts_;
   std::vector<std::unique_ptr<Effect>> effects_;
-  std::vector<Effect*> body_force_effects_, force_modifier_effects_, after_integration_effects_;
+  std::vector<Effect*> body_force_effects_, force_modifier_effects_, after_integration_effects_, pair_force_effects_;
   SimulationSettings settings_;
   NeighbourSearch search_;
   double critical_dt_ = 0, dt_ = 0, time_ = 0;

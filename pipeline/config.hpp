@@ -107,12 +107,45 @@ struct RollingResistanceConfig {
   std::optional<double> coefficient;  // μ_r, set for law RollingSpring
 };
 
+enum class BondLaw { Contact, Parallel };
+
+struct ContactBondConfig {
+  double tensile_strength = 0.0;          // N
+  double shear_strength = 0.0;            // N
+  std::optional<double> normal_stiffness; // N/m of the bonded pair; absent: from contact.ball_ball
+  std::optional<double> shear_stiffness;  // N/m
+};
+
+struct ParallelBondConfig {
+  double radius_multiplier = 1.0;
+  double normal_stiffness = 0.0;   // Pa/m
+  double shear_stiffness = 0.0;    // Pa/m
+  double tensile_strength = 0.0;   // Pa
+  double cohesive_strength = 0.0;  // Pa
+};
+
+struct JointPlaneConfig {
+  Float3 point{};   // m
+  Float3 normal{};  // unit
+};
+
+struct BondsConfig {
+  BondLaw law = BondLaw::Contact;
+  std::optional<double> release_time;  // s; absent: the earliest wall removal time, else 0
+  double gap_tolerance = 0.0;          // m
+  std::optional<ContactBondConfig> contact;    // set for law Contact
+  std::optional<ParallelBondConfig> parallel;  // set for law Parallel
+  std::vector<std::vector<std::array<double, 2>>> polygons;  // m, x and y of each polygon's corners
+  std::vector<JointPlaneConfig> joints;
+};
+
 // An effect is on exactly when its member is set.
 struct EffectsConfig {
   std::optional<GravityConfig> gravity;
   std::optional<ViscousDampingConfig> viscous_damping;
   std::optional<LocalDampingConfig> local_damping;
   std::optional<RollingResistanceConfig> rolling_resistance;
+  std::optional<BondsConfig> bonds;
 };
 
 struct BallConfig {

@@ -3,6 +3,7 @@
 // the parameters each law needs, material references, unique names, ordered
 // ranges. Runs on the defaults-filled document after the per-key validation;
 // values of the wrong type read as absent here (their error is already out).
+#include "dem/bonds.hpp"
 #include "pipeline/config_document.hpp"
 #include "pipeline/edit_distance.hpp"
 
@@ -30,6 +31,7 @@ class CrossChecker {
     check_walls();
     check_domain();
     check_release();
+    check_bonds();
   }
 
  private:
@@ -224,6 +226,31 @@ class CrossChecker {
     if (low && high && *low > *high) {
       diagnostics_.error(region("release.r_min"), fmt::format("release.r_min = {} m must be <= release.r_max = {} m", *low, *high));
     }
+  }
+
+  // The chosen bond law's sub-table is given, the other law's is not; stiffness without a linear contact.
+  void check_bonds() {
+    if (!node("effects.bonds")) return;
+    const auto law = text("effects.bonds.law");
+    if (!law) return;
+    for (const auto& candidate : dem::bond_law_names()) {
+      const std::string table = "effects.bonds." + candidate;
+      if (candidate == *law && !node(table)) {
+        diagnostics_.error(region("effects.bonds"), fmt::format("effects.bonds.law = \"{}\" needs its parameters in [{}]", *law, table));
+      } else if (candidate != *law && node(table)) {
+        diagnostics_.error(region(table), fmt::format("[{}] applies only when effects.bonds.law = \"{}\" (here \"{}\")", table,
+                                                      candidate, *law));
+      }
+    }
+    if (*law == "contact" && node("effects.bonds.contact") && text("contact.normal") != "linear" &&
+        !node("effects.bonds.contact.normal_stiffness"))
+      diagnostics_.error(region("effects.bonds.contact"), "missing effects.bonds.contact.normal_stiffness: the default is the "
+                                                          "linear contact's, and contact.normal is not \"linear\"");
+    const auto release = number("effects.bonds.release_time");
+    const auto duration = number("time.duration");
+    if (release && duration && *release >= *duration)
+      diagnostics_.warning(region("effects.bonds.release_time"), fmt::format("effects.bonds.release_time = {} s is not before "
+                                                                             "time.duration = {} s: no bonds are made", *release, *duration));
   }
 
   const toml::table& root_;

@@ -63,6 +63,35 @@ std::optional<ViscousDampingParameters> read_viscous_parameters(const toml::tabl
                                   number(*table, "shear_ratio")};
 }
 
+BondsConfig read_bonds(const toml::table& table) {
+  BondsConfig bonds;
+  bonds.law = text(table, "law") == "parallel" ? BondLaw::Parallel : BondLaw::Contact;
+  bonds.release_time = optional_number(table, "release_time");
+  bonds.gap_tolerance = number(table, "gap_tolerance");
+  if (const auto* contact = optional_table(table, "contact"))
+    bonds.contact = ContactBondConfig{number(*contact, "tensile_strength"), number(*contact, "shear_strength"),
+                                      optional_number(*contact, "normal_stiffness"), optional_number(*contact, "shear_stiffness")};
+  if (const auto* parallel = optional_table(table, "parallel"))
+    bonds.parallel = ParallelBondConfig{number(*parallel, "radius_multiplier"), number(*parallel, "normal_stiffness"),
+                                        number(*parallel, "shear_stiffness"), number(*parallel, "tensile_strength"),
+                                        number(*parallel, "cohesive_strength")};
+  for (const auto* polygon : entries(table, "polygon")) {
+    std::vector<std::array<double, 2>> vertices;
+    for (const auto& point : *(*polygon)["vertices"].as_array()) {
+      const auto& pair = *point.as_array();
+      vertices.push_back({pair[0].value<double>().value(), pair[1].value<double>().value()});
+    }
+    bonds.polygons.push_back(std::move(vertices));
+  }
+  for (const auto* joint : entries(table, "joint")) {
+    Float3 normal = float3(*joint, "normal");
+    const double length = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+    for (double& component : normal) component /= length;
+    bonds.joints.push_back({float3(*joint, "point"), normal});
+  }
+  return bonds;
+}
+
 EffectsConfig read_effects(const toml::table& table) {
   EffectsConfig effects;
   if (const auto* gravity = optional_table(table, "gravity")) effects.gravity = GravityConfig{float3(*gravity, "acceleration")};
@@ -76,6 +105,7 @@ EffectsConfig read_effects(const toml::table& table) {
   if (const auto* local = optional_table(table, "local_damping")) {
     effects.local_damping = LocalDampingConfig{number(*local, "coefficient")};
   }
+  if (const auto* bonds = optional_table(table, "bonds")) effects.bonds = read_bonds(*bonds);
   if (const auto* rolling = optional_table(table, "rolling_resistance")) {
     effects.rolling_resistance = RollingResistanceConfig{
         text(*rolling, "law") == "rolling_spring" ? RollingResistanceLaw::RollingSpring : RollingResistanceLaw::Sag,

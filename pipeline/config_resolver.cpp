@@ -109,6 +109,15 @@ std::string value_text(const toml::node& node, ValueType type) {
       return fmt::format("[{}, {}, {}]", schema::toml_float(*array[0].value<double>()),
                          schema::toml_float(*array[1].value<double>()), schema::toml_float(*array[2].value<double>()));
     }
+    case ValueType::PointList2: {
+      std::string points;
+      for (const auto& point : *node.as_array()) {
+        const auto& pair = *point.as_array();
+        points += fmt::format("{}[{}, {}]", points.empty() ? "" : ", ", schema::toml_float(*pair[0].value<double>()),
+                              schema::toml_float(*pair[1].value<double>()));
+      }
+      return "[" + points + "]";
+    }
     default: return schema::toml_string(*node.value<std::string>());
   }
 }

@@ -4,6 +4,8 @@
 // (regenerate the latter with `talus validate --print-schema-markdown`).
 #include "pipeline/config_schema.hpp"
 
+#include "dem/bonds.hpp"
+
 #include <utility>
 
 // The tables below use designated initializers and leave out members whose
@@ -145,10 +147,64 @@ std::vector<TableSpec> effect_tables() {
                 {.name = "coefficient", .type = Float, .required = true, .minimum = at_least(0),
                  .applies_when = Condition{"law", "rolling_spring"},
                  .doc = "Rolling resistance coefficient μ_r."}}},
-      {.path = "effects.bonds", .presence = TablePresence::Reserved,
-       .doc = "Cohesive bonds between balls."},
       {.path = "effects.water", .presence = TablePresence::Reserved,
        .doc = "Buoyancy and drag of balls below the [water] level."},
+  };
+}
+
+// Bonds between balls (dem/bonds.hpp): the law's name from the engine's registry, its parameters in the
+// sub-table named after it, where they are made (gap, polygons, joint planes) and when (the release).
+std::vector<TableSpec> bond_tables() {
+  return {
+      {.path = "effects.bonds", .presence = TablePresence::Optional,
+       .doc = "Bonds between the balls in contact at the release, so the mass starts as blocks that break up (paper "
+              "3.1). The law's parameters are in the sub-table of its name.",
+       .keys = {{.name = "law", .type = Choice, .default_value = std::string("contact"), .choices = dem::bond_law_names(),
+                 .doc = "contact: PFC's contact bond (strengths in N); parallel: Potyondy & Cundall's parallel bond "
+                        "(a cement disc carrying force and moment, strengths in Pa)."},
+                {.name = "release_time", .type = Float, .unit = "s", .minimum = at_least(0),
+                 .doc = "When the bonds are made. Absent: at the release, i.e. the earliest [[wall]] removal_time, "
+                        "else t = 0 (terrain scenes start at the release)."},
+                {.name = "gap_tolerance", .type = Float, .unit = "m", .default_value = 0.0, .minimum = at_least(0),
+                 .doc = "Pairs whose surfaces are at most this far apart are bonded (touching and overlapping pairs always)."}}},
+      {.path = "effects.bonds.contact", .presence = TablePresence::Optional,
+       .doc = "Contact bond: while intact it carries the pair's whole interaction (normal spring in tension and "
+              "compression, shear spring without slip); broken, the pair is an ordinary frictional contact.",
+       .keys = {{.name = "tensile_strength", .type = Float, .unit = "N", .required = true, .minimum = above(0),
+                 .doc = "Tensile normal force at which the bond breaks (the paper: 1e9)."},
+                {.name = "shear_strength", .type = Float, .unit = "N", .required = true, .minimum = above(0),
+                 .doc = "Shear force at which the bond breaks (the paper: 1e9)."},
+                {.name = "normal_stiffness", .type = Float, .unit = "N/m", .minimum = above(0),
+                 .doc = "Normal stiffness of the bonded pair; absent: the linear ball–ball contact's, two balls of "
+                        "contact.ball_ball.normal_stiffness in series (k/2)."},
+                {.name = "shear_stiffness", .type = Float, .unit = "N/m", .minimum = above(0),
+                 .doc = "Shear stiffness of the bonded pair; absent: contact.ball_ball.shear_stiffness / 2, else the "
+                        "bond's normal_stiffness."}}},
+      {.path = "effects.bonds.parallel", .presence = TablePresence::Optional,
+       .doc = "Parallel bond (Potyondy & Cundall 2004): a disc of radius radius_multiplier × min(r_a, r_b) in parallel "
+              "with the contact; breaks when σ = −F_n/A + |M_b|R/I reaches tensile_strength or τ = |F_s|/A + |M_t|R/J "
+              "reaches cohesive_strength.",
+       .keys = {{.name = "radius_multiplier", .type = Float, .default_value = 1.0, .minimum = above(0),
+                 .doc = "Disc radius as a multiple of the smaller ball's radius."},
+                {.name = "normal_stiffness", .type = Float, .unit = "Pa/m", .required = true, .minimum = above(0),
+                 .doc = "Normal stiffness per unit area of the disc."},
+                {.name = "shear_stiffness", .type = Float, .unit = "Pa/m", .required = true, .minimum = above(0),
+                 .doc = "Shear stiffness per unit area of the disc."},
+                {.name = "tensile_strength", .type = Float, .unit = "Pa", .required = true, .minimum = above(0),
+                 .doc = "Largest tensile stress σ before the bond breaks."},
+                {.name = "cohesive_strength", .type = Float, .unit = "Pa", .required = true, .minimum = above(0),
+                 .doc = "Largest shear stress τ before the bond breaks."}}},
+      {.path = "effects.bonds.polygon", .presence = TablePresence::ArrayOfTables,
+       .doc = "Areas to bond: with polygons, a pair is bonded only when both centres are inside the same one (by x "
+              "and y), so separate polygons make separate blocks; none: everywhere.",
+       .keys = {{.name = "vertices", .type = PointList2, .unit = "m", .required = true,
+                 .doc = "Corners [x, y] in order (either orientation), at least three."}}},
+      {.path = "effects.bonds.joint", .presence = TablePresence::ArrayOfTables,
+       .doc = "Joint planes: pairs whose centres lie on opposite sides of one are not bonded, so the mass starts as "
+              "several blocks.",
+       .keys = {{.name = "point", .type = Float3, .unit = "m", .required = true, .doc = "A point on the plane."},
+                {.name = "normal", .type = Float3, .required = true, .nonzero = true,
+                 .doc = "The plane's normal (either sense); normalised on reading."}}},
   };
 }
 
@@ -251,14 +307,16 @@ std::vector<std::string> cross_check_texts() {
       "release.r_min <= release.r_max.",
       "Exactly one of normal_ratio and restitution in each effects.viscous_damping sub-table.",
       "Input files exist; an error names the path as written and as resolved against the config file's folder.",
-      "Warnings only: parameters the chosen contact laws ignore (e.g. youngs_modulus with the linear law), and a "
+      "effects.bonds: the sub-table of the chosen law ([effects.bonds.contact] or [effects.bonds.parallel]) is given "
+      "and the other is absent. Without contact.normal = \"linear\", [effects.bonds.contact] gives normal_stiffness.",
+      "Warnings only: an effects.bonds.release_time that is not before time.duration (no bonds are made); parameters the chosen contact laws ignore (e.g. youngs_modulus with the linear law), and a "
       "[[wall]] removal_time that is not before time.duration.",
   };
 }
 
 Schema build_schema() {
   Schema result;
-  for (auto group : {general_tables(), material_and_contact_tables(), effect_tables(), scene_content_tables()}) {
+  for (auto group : {general_tables(), material_and_contact_tables(), effect_tables(), bond_tables(), scene_content_tables()}) {
     for (auto& table : group) result.tables.push_back(std::move(table));
   }
   result.cross_checks = cross_check_texts();

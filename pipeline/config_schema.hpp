@@ -25,6 +25,7 @@ enum class ValueType {
   Choice,           // a string out of KeySpec::choices
   InputFile,        // a path to an existing file, relative to the config file's folder
   OutputDirectory,  // a path to a directory to create, relative to the working directory
+  PointList2,       // an array of at least three [x, y] pairs of numbers (a polygon)
 };
 
 // One side of an allowed range.

@@ -31,6 +31,7 @@ std::string effect_list(const EffectsConfig& effects) {
   add(effects.viscous_damping.has_value(), "viscous_damping");
   add(effects.local_damping.has_value(), "local_damping");
   add(effects.rolling_resistance.has_value(), "rolling_resistance");
+  if (effects.bonds) add(true, effects.bonds->law == BondLaw::Parallel ? "bonds (parallel)" : "bonds (contact)");
   return text.empty() ? "none" : text;
 }
 

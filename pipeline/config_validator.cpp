@@ -37,6 +37,7 @@ std::string expected_text(ValueType type) {
     case ValueType::Choice: return "string (a choice)";
     case ValueType::InputFile: return "string (a file path)";
     case ValueType::OutputDirectory: return "string (a directory path)";
+    case ValueType::PointList2: return "an array of [x, y] points";
     default: return std::string(schema::type_name(type));
   }
 }
@@ -154,6 +155,7 @@ class Validator {
       case ValueType::Choice: return check_choice(node, key, shown);
       case ValueType::Float3: return check_float3(node, key, shown);
       case ValueType::InputFile: return check_input_file(node, key, shown);
+      case ValueType::PointList2: return check_points(node, key, shown);
     }
   }
 
@@ -207,6 +209,31 @@ class Validator {
     }
     if (key.nonzero && all_zero) {
       diagnostics_.error(node.source(), fmt::format("{} = {} must be non-zero", shown, node_value_text(node)));
+    }
+  }
+
+  // At least three points, each an array of two finite numbers.
+  void check_points(const toml::node& node, const KeySpec& key, const std::string& shown) {
+    const auto* array = node.as_array();
+    if (!array) return type_error(node, shown, key.type);
+    if (array->size() < 3) {
+      diagnostics_.error(node.source(), fmt::format("{} has {} point{}: a polygon needs at least 3 [x, y] points", shown,
+                                                    array->size(), array->size() == 1 ? "" : "s"));
+      return;
+    }
+    for (std::size_t index = 0; index < array->size(); ++index) {
+      const toml::node& point = (*array)[index];
+      const auto* pair = point.as_array();
+      bool valid = pair && pair->size() == 2;
+      for (std::size_t c = 0; valid && c < 2; ++c) {
+        const auto value = (*pair)[c].is_number() ? (*pair)[c].value<double>() : std::nullopt;
+        valid = value && std::isfinite(*value);
+      }
+      if (!valid) {
+        diagnostics_.error(point.source(), fmt::format("{}[{}]: expected a point [x, y] of two finite numbers, got {} {}", shown,
+                                                       index, node_type_name(point), node_value_text(point)));
+        return;
+      }
     }
   }
 

@@ -4,6 +4,7 @@
 // console and to run.log in the run directory.
 #include "pipeline/run.hpp"
 
+#include "dem/bonds.hpp"
 #include "mesh/mesh_io.hpp"
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/config.hpp"
@@ -71,6 +72,11 @@ std::string summary_json(const SceneConfig& config, const dem::Simulation& sim, 
   j["energy_initial_J"] = initial_energy;
   j["energy_final_J"] = e.total();
   j["kinetic_energy_final_J"] = e.kinetic_translation + e.kinetic_rotation;
+  if (const auto* bonds = dynamic_cast<const dem::BondEffect*>(sim.find_effect("bonds"))) {
+    j["intact_bonds_start"] = bonds->initial_count();
+    j["intact_bonds_end"] = bonds->intact_count();
+    j["bond_breaks"] = bonds->breaks().size();
+  }
   return j.dump(2) + "\n";
 }
 
@@ -131,6 +137,9 @@ void run_scene(const SceneConfig& config, const RunOptions& options) {
   const double wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   peak_speed = std::max(peak_speed, max_speed(sim.particles()));
   outputs.finish(sim, summary_json(config, sim, initial_balls, wall_seconds, initial_energy, peak_speed));
+  if (const auto* bonds = dynamic_cast<const dem::BondEffect*>(sim.find_effect("bonds")))
+    log->info("bonds ({}): {} made at t = {:.4g} s, {} intact at the end, {} broke", bonds->settings().law, bonds->initial_count(),
+              bonds->intact_series().empty() ? 0.0 : bonds->intact_series().front().time, bonds->intact_count(), bonds->breaks().size());
   log->info("done: {} steps in {:.3g} s, {} balls removed; outputs in {}", sim.step_count(), wall_seconds, sim.removed_balls().size(),
             directory.string());
   log->flush();

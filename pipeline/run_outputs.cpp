@@ -2,6 +2,8 @@
 // significant digits so a file read back gives the same doubles.
 #include "pipeline/run_outputs.hpp"
 
+#include "dem/bonds.hpp"
+
 #include <fmt/format.h>
 
 namespace talus::pipeline {
@@ -41,6 +43,23 @@ void RunOutputs::write_trajectories(const dem::Simulation& simulation) {
   }
 }
 
+// bond_breaks.csv (one line per break) and bonds_intact.csv (the count when the bonds were made, after
+// each step that broke some, and at the end).
+void RunOutputs::write_bonds(const dem::BondEffect& bonds, double end_time) {
+  AtomicFile breaks(directory_ / "bond_breaks.csv");
+  breaks.stream() << "time_s,ball_a,ball_b,x_m,y_m,z_m,mode\n";
+  for (const dem::BondBreak& b : bonds.breaks())
+    breaks.stream() << fmt::format("{:.17g},{},{},{:.17g},{:.17g},{:.17g},{}\n", b.time, b.ball_a, b.ball_b, b.position.x(), b.position.y(),
+                                   b.position.z(), dem::break_mode_name(b.mode));
+  breaks.commit();
+  AtomicFile intact(directory_ / "bonds_intact.csv");
+  intact.stream() << "time_s,intact_bonds\n";
+  for (const dem::IntactCount& point : bonds.intact_series()) intact.stream() << fmt::format("{:.17g},{}\n", point.time, point.intact);
+  if (bonds.intact_series().empty() || bonds.intact_series().back().time < end_time)
+    intact.stream() << fmt::format("{:.17g},{}\n", end_time, bonds.intact_count());
+  intact.commit();
+}
+
 void RunOutputs::finish(const dem::Simulation& simulation, const std::string& summary_json) {
   AtomicFile removed(directory_ / "removed_balls.csv");
   removed.stream() << "time_s,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,radius_m,mass_kg,reason\n";
@@ -49,6 +68,7 @@ void RunOutputs::finish(const dem::Simulation& simulation, const std::string& su
                                     r.position.x(), r.position.y(), r.position.z(), r.velocity.x(), r.velocity.y(), r.velocity.z(),
                                     r.radius, r.mass, r.reason);
   removed.commit();
+  if (const auto* bonds = dynamic_cast<const dem::BondEffect*>(simulation.find_effect("bonds"))) write_bonds(*bonds, simulation.time());
   energy_.commit();
   if (trajectories_) trajectories_->commit();
   write_file_atomically(directory_ / "summary.json", summary_json);

@@ -1,8 +1,10 @@
 // The files a verification run writes besides the log: the energy series,
-// per-ball trajectories at an interval, the removed balls and summary.json.
+// per-ball trajectories at an interval, the removed balls, the bond breaks
+// and intact count (scenes with bonds) and summary.json.
 // Each is written under a .partial name and renamed when the run completes.
 #pragma once
 
+#include "dem/bonds.hpp"
 #include "dem/simulation.hpp"
 #include "pipeline/atomic_file.hpp"
 
@@ -21,6 +23,8 @@ class RunOutputs {
   void finish(const dem::Simulation& simulation, const std::string& summary_json);
 
  private:
+  void write_bonds(const dem::BondEffect& bonds, double end_time);
+
   std::filesystem::path directory_;
   AtomicFile energy_;
   std::unique_ptr<AtomicFile> trajectories_;

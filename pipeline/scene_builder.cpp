@@ -1,12 +1,15 @@
 // Scene configuration -> dem::Simulation (see scene_builder.hpp).
 #include "pipeline/scene_builder.hpp"
 
+#include "dem/bonds.hpp"
 #include "mesh/mesh_io.hpp"
 #include "pipeline/terrain_scene.hpp"
 
 #include <spdlog/spdlog.h>
 
 #include <fmt/format.h>
+
+#include <cmath>
 
 namespace talus::pipeline {
 
@@ -29,6 +32,50 @@ void copy_damping(const std::optional<ViscousDampingParameters>& from, dem::Cont
   to.shear_damping_ratio = from->shear_ratio;
 }
 
+// The stiffness of ONE ball of the bonded material in the linear contact law (for the contact bond's default).
+std::optional<double> one_ball_stiffness(const SceneConfig& config, bool shear) {
+  const ContactParameters& contact = config.contact.ball_ball;
+  if (config.contact.normal != NormalLaw::Linear) return std::nullopt;
+  const std::optional<double> given = shear ? contact.shear_stiffness : contact.normal_stiffness;
+  if (given) return given;
+  const std::size_t material = config.release ? config.release->material_index : 0;
+  if (material >= config.materials.size()) return std::nullopt;
+  return shear ? config.materials[material].shear_stiffness : config.materials[material].normal_stiffness;
+}
+
+// The bond effect's settings: made at the release (the earliest wall removal, else t = 0) unless told otherwise.
+dem::BondSettings bond_settings_from(const SceneConfig& config) {
+  const BondsConfig& bonds = *config.effects.bonds;
+  dem::BondSettings s;
+  s.law = bonds.law == BondLaw::Parallel ? "parallel" : "contact";
+  double release = INFINITY;
+  for (const WallConfig& wall : config.walls)
+    if (wall.removal_time) release = std::min(release, *wall.removal_time);
+  s.release_time = bonds.release_time.value_or(std::isfinite(release) ? release : 0.0);
+  s.gap_tolerance = bonds.gap_tolerance;
+  if (bonds.contact) {
+    s.tensile_strength = bonds.contact->tensile_strength;
+    s.shear_strength = bonds.contact->shear_strength;
+    const auto normal = one_ball_stiffness(config, false), shear = one_ball_stiffness(config, true);
+    s.normal_stiffness = bonds.contact->normal_stiffness.value_or(normal ? 0.5 * *normal : 0.0);
+    s.shear_stiffness = bonds.contact->shear_stiffness.value_or(shear ? 0.5 * *shear : s.normal_stiffness);
+  }
+  if (bonds.parallel) {
+    s.radius_multiplier = bonds.parallel->radius_multiplier;
+    s.normal_stiffness = bonds.parallel->normal_stiffness;
+    s.shear_stiffness = bonds.parallel->shear_stiffness;
+    s.tensile_strength = bonds.parallel->tensile_strength;
+    s.shear_strength = bonds.parallel->cohesive_strength;
+  }
+  for (const auto& polygon : bonds.polygons) {
+    dem::BondPolygon built;
+    for (const auto& [x, y] : polygon) built.vertices.emplace_back(x, y);
+    s.polygons.push_back(std::move(built));
+  }
+  for (const JointPlaneConfig& joint : bonds.joints) s.joints.push_back({vector_of(joint.point), vector_of(joint.normal)});
+  return s;
+}
+
 std::vector<std::unique_ptr<dem::Effect>> effects_from(const SceneConfig& config) {
   std::vector<std::unique_ptr<dem::Effect>> effects;
   const EffectsConfig& e = config.effects;
@@ -47,6 +94,7 @@ std::vector<std::unique_ptr<dem::Effect>> effects_from(const SceneConfig& config
     parameters.numbers["sag"] = e.rolling_resistance->sag.value_or(0.0);
     effects.push_back(dem::make_effect("rolling_resistance", parameters));
   }
+  if (e.bonds) effects.push_back(dem::make_bond_effect(bond_settings_from(config)));
   return effects;
 }
 
@@ -143,11 +191,12 @@ std::unique_ptr<dem::Simulation> build_simulation(const SceneConfig& config, int
     if (!config.domain) settings.domain = terrain.domain;
   }
   const dem::ContactSetup setup = contact_setup_from(config);
-  auto effects = effects_from(config);
   try {
+    auto effects = effects_from(config);
     // First without the explicit step, to learn the stable limit and name it in the scene's terms.
     if (config.time.dt) {
-      const double critical = dem::make_contact_model(setup)->critical_time_step(particles);
+      double critical = dem::make_contact_model(setup)->critical_time_step(particles);
+      for (const auto& effect : effects) critical = effect->limit_time_step(critical, particles);  // bond springs
       if (const auto problem = validate_time_step(config, critical)) throw InputError(*problem);
       settings.time_step = *config.time.dt;
     }

@@ -53,6 +53,7 @@ std::string default_text(const KeySpec& key) {
 std::string type_text(const KeySpec& key) {
   if (key.type == ValueType::Float3) return "float3 `[x, y, z]`";
   if (key.type == ValueType::Choice) return "string choice";
+  if (key.type == ValueType::PointList2) return "points `[[x, y], ...]`";
   return std::string(type_name(key.type));
 }
 

@@ -145,9 +145,9 @@ TEST_CASE("each contact law asks for its parameters", "[fast]") {
 }
 
 TEST_CASE("reserved effects fail as not implemented yet", "[fast]") {
-  const auto diagnostics = diagnostics_of(minimal_scene() + "\n[effects.bonds]\n");
+  const auto diagnostics = diagnostics_of(minimal_scene() + "\n[effects.water]\n");
   REQUIRE(diagnostics.size() == 1);
-  CHECK(diagnostics[0].text() == "scene.toml:40:10: error: [effects.bonds] is not implemented yet (reserved for a later "
+  CHECK(diagnostics[0].text() == "scene.toml:40:10: error: [effects.water] is not implemented yet (reserved for a later "
                                  "release); remove it");
 }
 
