@@ -34,7 +34,8 @@
 // stored energy is elastic energy in the ledger; what a bond holds when it
 // breaks is dissipated as "bond_breakage" (for a contact bond broken in
 // compression, all but the normal compression, which the contact's spring
-// takes over: exact when the bond's normal stiffness is the contact's).
+// takes over: exact when the bond's normal stiffness is the contact's), with
+// the half step of work its dropped forces no longer do (see break_bond).
 #pragma once
 
 #include "dem/effects.hpp"

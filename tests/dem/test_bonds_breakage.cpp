@@ -4,7 +4,8 @@
 // strengths (N); the parallel bond at sigma_c A in tension, tau_c A in shear
 // and sigma_c I / R in bending (Potyondy & Cundall 2004, Eqs. 5-7). The
 // break is recorded with its mode, and afterwards the pair is an ordinary
-// contact that holds nothing in tension.
+// contact that holds nothing in tension. A free pair that breaks keeps its
+// energy ledger closed (1e-4): what the bond held is dissipated.
 #include "test_bonds_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -90,4 +91,41 @@ TEST_CASE("a parallel bond breaks at sigma_c A in tension, tau_c A in shear, sig
   // A torque about z on the free ball: it rolls about the contact point, the disc bends (no axial force, no shear).
   const double moment = tensile * inertia / disc;
   check_break("parallel bond, bending", pull(settings, Vector3::Zero(), {0, 0, moment / ramp_time}, false), moment, BreakMode::bending);
+}
+
+TEST_CASE("the energy ledger closes across breakage: what the bond held is dissipated as bond_breakage", "[fast][bonds]") {
+  SerialScope serial;
+  // A free bonded pair, no damping, no external load: flung apart (tension) or sheared past each other (shear
+  // and tension as the pair spins), it breaks, and kinetic + elastic + bond_breakage stays at its initial value.
+  const double tensile = 2e4, shear = 1e4;  // N: the springs take 0.5 to 2 J of the 2.8 J before they break
+  struct Case {
+    const char* what;
+    BondSettings settings;
+    Vector3 velocity;  // of ball 1, ball 0 gets the opposite
+  };
+  for (const Case& c : {Case{"contact bond, flung apart", contact_bonds(1e8, tensile, shear), {0.5, 0, 0}},
+                        Case{"contact bond, sheared", contact_bonds(1e8, tensile, shear), {0.01, 0.5, 0}},
+                        Case{"parallel bond, flung apart", parallel_bonds(1e10, 2e5, 2e5), {0.5, 0, 0}},
+                        Case{"parallel bond, sheared", parallel_bonds(1e10, 2e5, 2e5), {0.01, 0.5, 0.2}}}) {
+    Particles particles;
+    particles.add(ball({0, 0, 0}, radius, -c.velocity));
+    particles.add(ball({2.0 * radius, 0, 0}, radius, c.velocity));
+    // A tenth of the usual step: velocity Verlet's energy then wobbles by ~(omega dt)^2 / 8 ~ 1e-5 of the
+    // springs' energy (the shear mode of a pair, omega ~ sqrt(7 k / m), is stiffer than PFC's estimate assumes).
+    SimulationSettings settings;
+    settings.safety_factor = 0.02;
+    Simulation sim(std::move(particles), {}, linear_setup(2e8, 0.0), effect_list(make_bond_effect(c.settings)), settings);
+    const double initial = sim.energy().total();
+    const auto steps = static_cast<std::uint64_t>(0.05 / sim.time_step());
+    for (std::uint64_t s = 0; s < steps; ++s) sim.step(true);
+    const EnergyReport e = sim.energy();
+    const BondEffect& bonds = bonds_of(sim);
+    INFO(c.what << ": " << bonds.breaks().size() << " break(s), bond_breakage " << e.dissipated.at("bond_breakage") << " J, ledger error "
+                << e.total() - initial << " J of " << initial << " J");
+    TALUS_REPORT("ledger across breakage, " << c.what << ": error " << (e.total() - initial) / initial << " of the energy, "
+                                            << e.dissipated.at("bond_breakage") / initial << " of it released by the break");
+    REQUIRE(bonds.breaks().size() == 1);
+    CHECK(e.dissipated.at("bond_breakage") > 0.0);
+    CHECK(std::abs(e.total() - initial) < 1e-4 * initial);
+  }
 }
