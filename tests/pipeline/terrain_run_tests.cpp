@@ -203,3 +203,43 @@ TEST_CASE("a terrain scene without a detachment is refused naming the key", "[fa
     CHECK_THAT(error.what(), Catch::Matchers::ContainsSubstring("terrain.detachment"));
   }
 }
+
+TEST_CASE("bonds are made at the release of a terrain scene, at every contact of the settled mass", "[fast][run][terrain][bonds]") {
+  ScratchDirectory scratch;
+  write_slope_rasters(scratch);
+  const auto run_directory = scratch.path() / "run";
+  const double gap = 0.01;  // m
+  const auto scene_file = scratch.write("scene.toml", scene_text(run_directory) + "[effects.bonds]\ngap_tolerance = 0.01\n"
+                                                                                  "[effects.bonds.contact]\ntensile_strength = 1e9\n"
+                                                                                  "shear_strength = 1e9\n");
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  const auto rows_read = trajectory_rows(run_directory / "trajectories.csv");
+  REQUIRE(rows_read.size() == 2 * 12);
+  // The pairs of the settled release (t = 0) within the gap tolerance, counted from the trajectories.
+  std::size_t pairs = 0;
+  double worst = 0.0;  // change of a bonded pair's distance by t = 3 s, m
+  for (std::size_t a = 0; a < 12; ++a)
+    for (std::size_t b = a + 1; b < 12; ++b) {
+      auto distance = [&](std::size_t offset) {
+        const auto &p = rows_read[offset + a], &q = rows_read[offset + b];
+        return std::hypot(p[2] - q[2], p[3] - q[3], p[4] - q[4]);
+      };
+      const double radii = rows_read[a][11] + rows_read[b][11];
+      if (distance(0) - radii > gap + 1e-9 * radii) continue;
+      ++pairs;
+      worst = std::max(worst, std::abs(distance(12) - distance(0)));
+    }
+  std::ifstream summary_stream(run_directory / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_stream);
+  INFO(pairs << " pairs in contact at the release; bonded pairs' distances changed by up to " << worst << " m");
+  CHECK(pairs > 0);
+  CHECK(summary.at("intact_bonds_start") == pairs);
+  CHECK(summary.at("intact_bonds_end") == pairs);  // 1 GN: none breaks in this small slide
+  CHECK(worst < 0.01 * 1.5);                       // it slides as one block: elastic strains only
+  double start = 0.0, end = 0.0;
+  for (std::size_t b = 0; b < 12; ++b) {
+    start += rows_read[b][2] / 12.0;
+    end += rows_read[12 + b][2] / 12.0;
+  }
+  CHECK(end > start + 1.0);  // and it still slides out
+}
