@@ -52,17 +52,30 @@ PairKinematics kinematics(const Particles& p, std::size_t a, std::size_t b, Vect
 // Stored tangential vectors turn with the pair: into the new contact plane (rotate_into_plane), and about
 // the normal by the pair's mean spin about it over the step (as PFC does), so that a rigidly spinning pair
 // keeps its forces and moments (objectivity); their magnitudes are kept.
-void turn_with_pair(Vector3& value, const PairKinematics& k, double spin_about_normal, double dt) {
-  rotate_into_plane(value, k.normal);
-  const double angle = spin_about_normal * dt;
-  if (angle != 0.0) value = value * std::cos(angle) + k.normal.cross(value) * std::sin(angle);
+struct Turn {
+  double cosine = 1.0, sine = 0.0;
+};
+
+// The turn about the normal over the step; small angles (all but the wildest spins) by their series, exact to
+// rounding below 1e-2 rad, instead of the library's cosine and sine.
+Turn turn_of(double spin_about_normal, double dt) {
+  const double angle = spin_about_normal * dt, squared = angle * angle;
+  if (std::abs(angle) < 1e-2) return {1.0 - squared / 2.0 * (1.0 - squared / 12.0), angle * (1.0 - squared / 6.0 * (1.0 - squared / 20.0))};
+  return {std::cos(angle), std::sin(angle)};
 }
 
-void apply(Particles& p, std::size_t a, std::size_t b, const PairKinematics& k, const Vector3& force, const Vector3& moment) {
-  p.force[a] += force;
-  p.force[b] -= force;
-  p.torque[a] += k.lever_a.cross(force) + moment;
-  p.torque[b] -= k.lever_b.cross(force) + moment;
+void turn_with_pair(Vector3& value, const PairKinematics& k, const Turn& turn) {
+  rotate_into_plane(value, k.normal);
+  if (turn.sine != 0.0) value = value * turn.cosine + k.normal.cross(value) * turn.sine;
+}
+
+// The forces of a pair on ball a (force and moment; ball b gets the opposite) as an outcome.
+BondOutcome outcome_of(const PairKinematics& k, const Vector3& force, const Vector3& moment) {
+  BondOutcome o;
+  o.force = force;
+  o.torque_a = k.lever_a.cross(force) + moment;
+  o.torque_b = -(k.lever_b.cross(force) + moment);
+  return o;
 }
 
 void require_positive(double value, const char* what) {
@@ -90,36 +103,29 @@ class ContactBonds final : public BondEffect {
     return step;
   }
 
-  void add_pair_forces(Particles& p, double time, double dt) override {
-    last_time_ = time;
-    bool broke = false;
-    for (std::size_t bond = 0; bond < intact_.size(); ++bond) {
-      if (!intact_[bond]) continue;
-      const auto a = static_cast<std::size_t>(index_a_[bond]), b = static_cast<std::size_t>(index_b_[bond]);
-      const PairKinematics k = kinematics(p, a, b, previous_normal_[bond]);
-      const double normal = settings_.normal_stiffness * k.overlap;
-      Vector3& shear = shear_force_[bond];
-      turn_with_pair(shear, k, k.mean_spin_about_normal, dt);
-      shear -= settings_.shear_stiffness * k.tangential_velocity * dt;
-      normal_force_[bond] = normal;
-      if (normal <= -settings_.tensile_strength || shear.norm() >= settings_.shear_strength) {
-        const BreakMode mode = normal <= -settings_.tensile_strength ? BreakMode::tension : BreakMode::shear;
-        // Broken in compression: the contact's spring takes over the normal part (from the next step; this one the bond's).
-        const double kept = normal > 0.0 ? normal * normal / (2.0 * settings_.normal_stiffness) : 0.0;
-        // The work the dropped forces miss (F . v dt / 2): the shear, and the normal force when in tension.
-        double work = shear.dot(k.tangential_velocity) * dt;
-        if (normal <= 0.0) work -= normal * k.approach_velocity * dt;
-        break_bond(bond, time, k.point, mode, kept, 0.5 * work);
-        if (normal > 0.0) apply(p, a, b, k, -normal * k.normal, Vector3::Zero());
-        broke = true;
-        continue;
-      }
-      apply(p, a, b, k, shear - normal * k.normal, Vector3::Zero());
-    }
-    if (broke) record_intact(time);
+ protected:
+  BondOutcome evaluate(std::size_t bond, const Particles& p, double dt) override {
+    const auto a = static_cast<std::size_t>(index_a_[bond]), b = static_cast<std::size_t>(index_b_[bond]);
+    const PairKinematics k = kinematics(p, a, b, previous_normal_[bond]);
+    const double normal = settings_.normal_stiffness * k.overlap;
+    Vector3& shear = shear_force_[bond];
+    turn_with_pair(shear, k, turn_of(k.mean_spin_about_normal, dt));
+    shear -= settings_.shear_stiffness * k.tangential_velocity * dt;
+    normal_force_[bond] = normal;
+    if (normal > -settings_.tensile_strength && shear.norm() < settings_.shear_strength)
+      return outcome_of(k, shear - normal * k.normal, Vector3::Zero());
+    // Broken in compression: the contact's spring takes over the normal part (from the next step; this one the bond's).
+    BondOutcome o = outcome_of(k, normal > 0.0 ? Vector3(-normal * k.normal) : Vector3::Zero(), Vector3::Zero());
+    o.broken = static_cast<std::int8_t>(normal <= -settings_.tensile_strength ? BreakMode::tension : BreakMode::shear);
+    o.point = k.point;
+    o.kept = normal > 0.0 ? normal * normal / (2.0 * settings_.normal_stiffness) : 0.0;
+    // The work the dropped forces miss (F . v dt / 2): the shear, and the normal force when in tension.
+    double work = shear.dot(k.tangential_velocity) * dt;
+    if (normal <= 0.0) work -= normal * k.approach_velocity * dt;
+    o.half_step_work = 0.5 * work;
+    return o;
   }
 
- protected:
   void initialise_bond(std::size_t, const Particles&, double) override {}
   double bond_energy(std::size_t bond) const override {
     const double normal = normal_force_[bond];
@@ -156,44 +162,37 @@ class ParallelBonds final : public BondEffect {
     return 1.0 / std::sqrt(1.0 / (contact_step * contact_step) + 1.0 / (bond_step * bond_step));
   }
 
-  void add_pair_forces(Particles& p, double time, double dt) override {
-    last_time_ = time;
-    bool broke = false;
-    for (std::size_t bond = 0; bond < intact_.size(); ++bond) {
-      if (!intact_[bond]) continue;
-      const auto a = static_cast<std::size_t>(index_a_[bond]), b = static_cast<std::size_t>(index_b_[bond]);
-      const PairKinematics k = kinematics(p, a, b, previous_normal_[bond]);
-      const double radius = disc_radius_[bond];
-      const double area = std::numbers::pi * radius * radius, inertia = 0.25 * std::numbers::pi * std::pow(radius, 4), polar = 2.0 * inertia;
-      const double normal = settings_.normal_stiffness * area * (reference_distance_[bond] - k.distance);
-      Vector3& shear = shear_force_[bond];
-      Vector3& twist = twisting_moment_[bond];
-      Vector3& bend = bending_moment_[bond];
-      turn_with_pair(shear, k, k.mean_spin_about_normal, dt);
-      turn_with_pair(bend, k, k.mean_spin_about_normal, dt);
-      const double twist_magnitude = twist.norm();  // along the new normal, keeping its magnitude and sense
-      twist = (twist.dot(k.normal) >= 0.0 ? twist_magnitude : -twist_magnitude) * k.normal;
-      const Vector3 twist_rate = k.relative_spin.dot(k.normal) * k.normal;
-      shear -= settings_.shear_stiffness * area * k.tangential_velocity * dt;
-      twist -= settings_.shear_stiffness * polar * twist_rate * dt;
-      bend -= settings_.normal_stiffness * inertia * (k.relative_spin - twist_rate) * dt;
-      normal_force_[bond] = normal;
-      const double axial = -normal / area, bending = bend.norm() * radius / inertia;
-      const double shear_stress = shear.norm() / area + twist.norm() * radius / polar;
-      if (axial + bending >= settings_.tensile_strength || shear_stress >= settings_.shear_strength) {
-        const BreakMode mode = axial + bending >= settings_.tensile_strength ? (bending > axial ? BreakMode::bending : BreakMode::tension)
-                                                                            : BreakMode::shear;
-        const double work = (shear.dot(k.tangential_velocity) - normal * k.approach_velocity + (twist + bend).dot(k.relative_spin)) * dt;
-        break_bond(bond, time, k.point, mode, 0.0, 0.5 * work);
-        broke = true;
-        continue;
-      }
-      apply(p, a, b, k, shear - normal * k.normal, twist + bend);
-    }
-    if (broke) record_intact(time);
+ protected:
+  BondOutcome evaluate(std::size_t bond, const Particles& p, double dt) override {
+    const auto a = static_cast<std::size_t>(index_a_[bond]), b = static_cast<std::size_t>(index_b_[bond]);
+    const PairKinematics k = kinematics(p, a, b, previous_normal_[bond]);
+    const double radius = disc_radius_[bond];
+    const double area = std::numbers::pi * radius * radius, inertia = 0.25 * area * radius * radius, polar = 2.0 * inertia;
+    const double normal = settings_.normal_stiffness * area * (reference_distance_[bond] - k.distance);
+    Vector3& shear = shear_force_[bond];
+    Vector3& twist = twisting_moment_[bond];
+    Vector3& bend = bending_moment_[bond];
+    const Turn turn = turn_of(k.mean_spin_about_normal, dt);
+    turn_with_pair(shear, k, turn);
+    turn_with_pair(bend, k, turn);
+    const double twist_magnitude = twist.norm();  // along the new normal, keeping its magnitude and sense
+    twist = (twist.dot(k.normal) >= 0.0 ? twist_magnitude : -twist_magnitude) * k.normal;
+    const Vector3 twist_rate = k.relative_spin.dot(k.normal) * k.normal;
+    shear -= settings_.shear_stiffness * area * k.tangential_velocity * dt;
+    twist -= settings_.shear_stiffness * polar * twist_rate * dt;
+    bend -= settings_.normal_stiffness * inertia * (k.relative_spin - twist_rate) * dt;
+    normal_force_[bond] = normal;
+    const double axial = -normal / area, bending = bend.norm() * radius / inertia;
+    const double shear_stress = shear.norm() / area + twist.norm() * radius / polar;
+    const bool tensile_failure = axial + bending >= settings_.tensile_strength;
+    if (!tensile_failure && shear_stress < settings_.shear_strength) return outcome_of(k, shear - normal * k.normal, twist + bend);
+    BondOutcome o;  // broken: it carries nothing from now on
+    o.broken = static_cast<std::int8_t>(tensile_failure ? (bending > axial ? BreakMode::bending : BreakMode::tension) : BreakMode::shear);
+    o.point = k.point;
+    o.half_step_work = 0.5 * (shear.dot(k.tangential_velocity) - normal * k.approach_velocity + (twist + bend).dot(k.relative_spin)) * dt;
+    return o;
   }
 
- protected:
   void initialise_bond(std::size_t bond, const Particles& p, double distance) override {
     const auto a = static_cast<std::size_t>(index_a_[bond]), b = static_cast<std::size_t>(index_b_[bond]);
     disc_radius_.push_back(settings_.radius_multiplier * std::min(p.radius[a], p.radius[b]));
@@ -203,7 +202,7 @@ class ParallelBonds final : public BondEffect {
   }
   double bond_energy(std::size_t bond) const override {
     const double radius = disc_radius_[bond];
-    const double area = std::numbers::pi * radius * radius, inertia = 0.25 * std::numbers::pi * std::pow(radius, 4);
+    const double area = std::numbers::pi * radius * radius, inertia = 0.25 * area * radius * radius;
     const double kn = settings_.normal_stiffness, ks = settings_.shear_stiffness;
     return normal_force_[bond] * normal_force_[bond] / (2.0 * kn * area) + shear_force_[bond].squaredNorm() / (2.0 * ks * area) +
            twisting_moment_[bond].squaredNorm() / (2.0 * ks * 2.0 * inertia) + bending_moment_[bond].squaredNorm() / (2.0 * kn * inertia);

@@ -5,6 +5,7 @@
 #include "dem/bonds.hpp"
 
 #include "dem/neighbour_search.hpp"
+#include "dem/parallel.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -152,6 +153,31 @@ void BondEffect::break_bond(std::size_t bond, double time, const Vector3& point,
   intact_[bond] = 0;
   --intact_count_;
   breaks_.push_back({time, id_a_[bond], id_b_[bond], point, mode});
+}
+
+// Every intact bond evaluated (in parallel: each touches only its own columns), then the forces added and
+// the breaks recorded in bond order.
+void BondEffect::add_pair_forces(Particles& p, double time, double dt) {
+  last_time_ = time;
+  const std::size_t n = intact_.size();
+  outcomes_.resize(n);
+#pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
+  for (std::size_t bond = 0; bond < n; ++bond)
+    if (intact_[bond]) outcomes_[bond] = evaluate(bond, p, dt);
+  bool broke = false;
+  for (std::size_t bond = 0; bond < n; ++bond) {
+    if (!intact_[bond]) continue;
+    const BondOutcome& o = outcomes_[bond];
+    const auto a = static_cast<std::size_t>(index_a_[bond]), b = static_cast<std::size_t>(index_b_[bond]);
+    p.force[a] += o.force;
+    p.force[b] -= o.force;
+    p.torque[a] += o.torque_a;
+    p.torque[b] += o.torque_b;
+    if (o.broken < 0) continue;
+    break_bond(bond, time, o.point, static_cast<BreakMode>(o.broken), o.kept, o.half_step_work);
+    broke = true;
+  }
+  if (broke) record_intact(time);
 }
 
 void BondEffect::record_intact(double time) {

@@ -85,6 +85,16 @@ struct IntactCount {
   std::size_t intact;
 };
 
+// What evaluating one bond gives: computed for all bonds in parallel, applied
+// to the balls in bond order (so a run is the same for any thread count).
+struct BondOutcome {
+  Vector3 force = Vector3::Zero();                                 // on ball a, N (ball b: the opposite)
+  Vector3 torque_a = Vector3::Zero(), torque_b = Vector3::Zero();  // N m
+  Vector3 point = Vector3::Zero();                                 // contact point, m (when broken)
+  double kept = 0.0, half_step_work = 0.0;                         // J, see break_bond (when broken)
+  std::int8_t broken = -1;                                         // the BreakMode when it broke now, else -1
+};
+
 // State and records common to the bond laws; the law classes (bond_laws.cpp)
 // evaluate the forces. Tests and the pipeline read it through
 // Simulation::find_effect("bonds").
@@ -97,6 +107,7 @@ class BondEffect : public Effect, public PairExclusion {
   double dissipated_energy() const override { return dissipated_; }
   void prepare_pairs(const Particles& particles, double time) override;
   void on_permute(const std::vector<std::int32_t>& kept_old_indices) override;
+  void add_pair_forces(Particles& particles, double time, double dt) final;
   double elastic_energy(const Particles&) const override;
 
   std::int32_t entry_of(std::int64_t id_a, std::int64_t id_b) const override;
@@ -119,6 +130,8 @@ class BondEffect : public Effect, public PairExclusion {
   const std::vector<IntactCount>& intact_series() const { return intact_series_; }
 
  protected:
+  // One intact bond's forces now (updating its own columns only: called in parallel).
+  virtual BondOutcome evaluate(std::size_t bond, const Particles& particles, double dt) = 0;
   // Reference data of a new bond (after the common columns were appended).
   virtual void initialise_bond(std::size_t bond, const Particles& particles, double distance) = 0;
   // Energy held by one bond's springs, from its stored forces and moments (J).
@@ -128,8 +141,6 @@ class BondEffect : public Effect, public PairExclusion {
   // Verlet, so the balls keep -(F . d) / 2 of kinetic energy the spring would have taken (d: the step's
   // relative displacement): half_step_work = (F . d) / 2 books it.
   void break_bond(std::size_t bond, double time, const Vector3& point, BreakMode mode, double kept, double half_step_work);
-  // After a step with breaks: one more point of the intact series.
-  void record_intact(double time);
 
   BondSettings settings_;
   // One entry per bond, in creation order (compacted when balls are removed).
@@ -144,12 +155,15 @@ class BondEffect : public Effect, public PairExclusion {
   double last_time_ = 0.0;
 
  private:
+  void record_intact(double time);  // after a step with breaks: one more point of the intact series
+
   bool selected(const Particles& particles, std::size_t a, std::size_t b) const;
   void rebuild_lookup();
 
   std::vector<std::pair<std::pair<std::int64_t, std::int64_t>, std::int32_t>> lookup_;  // (low id, high id) -> bond
   std::vector<BondBreak> breaks_;
   std::vector<IntactCount> intact_series_;
+  std::vector<BondOutcome> outcomes_;  // scratch of add_pair_forces, one per bond
   std::size_t intact_count_ = 0, initial_count_ = 0;
   std::uint64_t version_ = 0;
   double dissipated_ = 0.0;  // J

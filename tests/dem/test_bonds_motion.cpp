@@ -133,3 +133,28 @@ TEST_CASE("a bonded block slides down a slope as a block and breaks up at the fo
   for (std::size_t k = 1; k < series.size(); ++k) CHECK(series[k].intact <= series[k - 1].intact);
   CHECK(series.back().intact == bonds.intact_count());
 }
+
+TEST_CASE("a bonded block of 4000 balls is bitwise reproducible on 2 threads", "[fast][bonds]") {
+  ThreadCountGuard guard;
+  omp_set_num_threads(2);
+  // 11200 bonds: their forces are evaluated in parallel and added in bond order.
+  auto run = [] {
+    Particles particles;
+    for (int i = 0; i < 20; ++i)
+      for (int j = 0; j < 20; ++j)
+        for (int k = 0; k < 10; ++k) particles.add(ball({0.2 * i, 0.2 * j, 0.1 + 0.2 * k}, radius, {0.01 * (i % 3), 0.0, -0.02 * (j % 2)}));
+    std::vector<Wall> walls{make_plane_wall("floor", {0, 0, 0}, {0, 0, 1})};
+    SimulationSettings settings;
+    settings.threads = 2;
+    Simulation sim(std::move(particles), std::move(walls), linear_setup(2e7),
+                   effect_list(gravity(), make_bond_effect(parallel_bonds(1e9, 2e5, 2e5))), settings);
+    sim.run_steps(60);
+    REQUIRE(bonds_of(sim).bond_count() == 11200);
+    return std::pair(sim.particles().position, bonds_of(sim).intact_count());
+  };
+  const auto first = run(), second = run();
+  std::size_t different = 0;
+  for (std::size_t i = 0; i < first.first.size(); ++i) different += first.first[i] != second.first[i];
+  CHECK(different == 0);
+  CHECK(first.second == second.second);
+}
