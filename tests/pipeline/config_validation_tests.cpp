@@ -144,11 +144,10 @@ TEST_CASE("each contact law asks for its parameters", "[fast]") {
   CHECK(has_diagnostic(diagnostics, {"missing contact.ball_wall.poisson_ratio: contact.normal = \"hertz\" needs it for the walls"}));
 }
 
-TEST_CASE("reserved effects fail as not implemented yet", "[fast]") {
-  const auto diagnostics = diagnostics_of(minimal_scene() + "\n[effects.bonds]\n");
-  REQUIRE(diagnostics.size() == 1);
-  CHECK(diagnostics[0].text() == "scene.toml:40:10: error: [effects.bonds] is not implemented yet (reserved for a later "
-                                 "release); remove it");
+TEST_CASE("water entry in a scene without terrain and water body is refused, naming the cross-check", "[fast]") {
+  const auto diagnostics = diagnostics_of(minimal_scene() + "\n[effects.water]\n");
+  INFO(joined(diagnostics));
+  CHECK(has_diagnostic(diagnostics, {"scene.toml", "[effects.water]", "[terrain]"}));
 }
 
 TEST_CASE("a missing input file names the path as written and as resolved", "[fast]") {
