@@ -118,6 +118,8 @@ struct WaterEffectConfig {
   std::optional<double> cell_size;    // m, source grid; absent: the terrain cell size
   double output_interval = 1.0;       // s
   bool dtopo = false;                 // write water_entry.dtopo
+};
+
 enum class BondLaw { Contact, Parallel };
 
 struct ContactBondConfig {

@@ -233,6 +233,8 @@ class CrossChecker {
     if (!node("effects.water") || (root_.contains("terrain") && root_.contains("water"))) return;
     diagnostics_.error(region("effects.water"), "[effects.water] needs a [terrain] scene with a [water] body (level) to "
                                                 "enter; add them or remove [effects.water]");
+  }
+
   // The chosen bond law's sub-table is given, the other law's is not; stiffness without a linear contact.
   void check_bonds() {
     if (!node("effects.bonds")) return;
