@@ -10,7 +10,7 @@ target_compile_definitions(talus_pipeline PUBLIC TALUS_VERSION="${PROJECT_VERSIO
 target_link_libraries(talus_pipeline
   PUBLIC talus_dem talus_ingest talus_mesh talus_coupling talus_bench
          tomlplusplus::tomlplusplus fmt::fmt spdlog::spdlog
-  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json hdf5::hdf5_cpp hdf5::hdf5_hl)
+  PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json hdf5::hdf5_cpp hdf5::hdf5_hl hdf5::hdf5)
 
 add_executable(talus main.cpp)
 target_link_libraries(talus PRIVATE talus_pipeline)

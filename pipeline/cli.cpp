@@ -10,6 +10,7 @@
 #include "pipeline/errors.hpp"
 #include "pipeline/report.hpp"
 #include "pipeline/run.hpp"
+#include "pipeline/scenario_runner.hpp"
 #include "pipeline/terrain_inputs.hpp"
 
 #include <CLI/CLI.hpp>
@@ -28,6 +29,8 @@ struct Arguments {
   std::vector<std::string> overrides;
   std::string run_directory;
   int threads = 0;
+  int jobs = 0;
+  std::string scenario;  // empty: every [[scenario]] (or the base scene when there are none)
   bool print_schema = false;
   std::vector<std::string> report_runs;
   std::string report_output;
@@ -46,19 +49,26 @@ void print_warnings(const SceneConfig& config) {
   for (const auto& warning : config.warnings) std::cerr << warning << '\n';
 }
 
-void command_run(const Arguments& arguments) {
+std::optional<std::string> selected_scenario(const Arguments& arguments) {
+  return arguments.scenario.empty() ? std::nullopt : std::optional<std::string>(arguments.scenario);
+}
+
+int command_run(const Arguments& arguments) {
   auto overrides = arguments.overrides;
   if (!arguments.run_directory.empty()) {
     overrides.push_back("output.directory=" + schema::toml_string(arguments.run_directory));
   }
-  const SceneConfig config = load_scene_config(arguments.config, overrides);
+  const SceneConfig config = load_scene_config(arguments.config, overrides, selected_scenario(arguments));
   print_warnings(config);
   const auto run_directory = config.output.directory;
   std::error_code error;
   std::filesystem::create_directories(run_directory, error);
   if (error) throw InputError(fmt::format("cannot create run directory '{}': {}", run_directory.string(), error.message()));
+  if (!config.scenario && !config.scenario_names.empty())  // every scenario, each in its own process
+    return run_scenarios({arguments.config, arguments.overrides, run_directory, arguments.threads, arguments.jobs, {}});
   // run_scene writes resolved_config.toml (config.resolved_toml) first thing.
   run_scene(config, RunOptions{arguments.config, run_directory.string(), arguments.threads});
+  return 0;
 }
 
 void command_validate(const Arguments& arguments) {
@@ -67,11 +77,17 @@ void command_validate(const Arguments& arguments) {
     return;
   }
   if (arguments.config.empty()) throw InputError("validate: CONFIG is required (unless --print-schema-markdown)");
-  const SceneConfig config = load_scene_config(arguments.config, arguments.overrides);
+  const SceneConfig config = load_scene_config(arguments.config, arguments.overrides, selected_scenario(arguments));
   print_warnings(config);
   // A [terrain] scene's rasters and polygons are read and checked too.
   const std::string terrain = config.terrain ? summarize_terrain(ingest_scene_terrain(config)) + '\n' : "";
-  std::cout << "OK: " << config.scene.name << '\n' << summarize(config) << '\n' << terrain;
+  std::cout << "OK: " << config.scene.name << (config.scenario ? " (scenario " + *config.scenario + ")" : "") << '\n'
+            << summarize(config) << '\n' << terrain;
+  if (config.scenario) return;
+  for (const auto& name : config.scenario_names) {  // every scenario validates on its own
+    const SceneConfig variant = load_scene_config(arguments.config, arguments.overrides, name);
+    std::cout << "OK: scenario " << name << ": " << summarize(variant) << '\n';
+  }
 }
 
 void command_report(const Arguments& arguments) {
@@ -128,11 +144,15 @@ void define_commands(CLI::App& app, Arguments& arguments) {
   run->add_option("CONFIG", arguments.config, "Scene file (TOML)")->required();
   run->add_option("-o,--output", arguments.run_directory, "Run directory (default: the scene's output.directory)");
   add_scene_options(*run, arguments);
-  run->add_option("--threads", arguments.threads, "Worker threads (0: OpenMP's default)")->check(non_negative_integer());
+  run->add_option("--threads", arguments.threads, "Worker threads (0: OpenMP's default; with scenarios: cores / scenarios run at once)")
+      ->check(non_negative_integer());
+  run->add_option("--scenario", arguments.scenario, "Run only this [[scenario]] of the file (default: all of them, each in RUN_DIR/NAME)");
+  run->add_option("--jobs", arguments.jobs, "Scenarios run at once (0: cores / threads)")->check(non_negative_integer());
 
   auto* validate = app.add_subcommand("validate", "Check a scene file and print a summary, or every error found");
   validate->add_option("CONFIG", arguments.config, "Scene file (TOML)");
   add_scene_options(*validate, arguments);
+  validate->add_option("--scenario", arguments.scenario, "Check only this [[scenario]] (default: the base scene and every scenario)");
   validate->add_flag("--print-schema-markdown", arguments.print_schema,
                      "Print the key-by-key reference (configs/README.md) instead");
 
@@ -154,7 +174,7 @@ void define_commands(CLI::App& app, Arguments& arguments) {
 }
 
 int dispatch(const CLI::App& app, const Arguments& arguments) {
-  if (app.got_subcommand("run")) command_run(arguments);
+  if (app.got_subcommand("run")) return command_run(arguments);
   if (app.got_subcommand("validate")) command_validate(arguments);
   if (app.got_subcommand("report")) command_report(arguments);
   if (app.got_subcommand("bench")) return command_bench(arguments);

@@ -37,6 +37,14 @@ struct OutputConfig {
   double trajectory_interval = 0.0;  // s, 0 = off
   double energy_interval = 0.01;     // s, 0 = off
   double snapshot_interval = 1.0;    // s, 0 = off
+  double deposit_cell_size = 0.0;    // m, 0 = the largest ball diameter
+};
+
+// When the run-out ends before the duration (see [stop] in configs/README.md).
+struct StopConfig {
+  bool when_settled = true;  // stop once every ball is at rest or removed
+  double rest_speed = 0.05;  // m/s, translational speed below which a ball may be at rest
+  double rest_time = 1.0;    // s, how long it must stay below rest_speed
 };
 
 struct DomainConfig {
@@ -161,6 +169,7 @@ struct ReleaseConfig {
   std::string material;
   std::size_t material_index = 0;
   std::uint64_t seed = 1;
+  std::int64_t settling_steps = 200000;  // most steps per settling round of the packing
 };
 
 struct SceneConfig {
@@ -171,9 +180,15 @@ struct SceneConfig {
   // "FILE:LINE:COLUMN" or "--set KEY=VALUE". Defaults have no entry.
   std::map<std::string, std::string, std::less<>> locations;
 
+  // [[scenario]] names after sweep expansion, in file order (empty: no scenarios),
+  // and the one applied to this config, if any.
+  std::vector<std::string> scenario_names;
+  std::optional<std::string> scenario;
+
   SceneInfo scene;
   TimeConfig time;
   OutputConfig output;
+  StopConfig stop;
   std::optional<DomainConfig> domain;
   NeighbourConfig neighbour;
   std::vector<MaterialConfig> materials;
@@ -209,12 +224,16 @@ class ConfigError : public InputError {
 // Reads, overrides (each "KEY=VALUE", see configs/README.md), validates and
 // converts a scene file. Throws ConfigError listing every problem, or
 // InputError when the file cannot be read.
-SceneConfig load_scene_config(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+// With `scenario`, the named [[scenario]]'s overrides are applied first
+// (before `overrides`); an unknown name is a ConfigError listing the names.
+SceneConfig load_scene_config(const std::filesystem::path& file, const std::vector<std::string>& overrides = {},
+                              const std::optional<std::string>& scenario = std::nullopt);
 
 // The same for a scene given as text; source_name stands for the file in
 // messages and its folder is the base of relative input paths.
 SceneConfig parse_scene_config(std::string_view text, const std::filesystem::path& source_name,
-                               const std::vector<std::string>& overrides = {});
+                               const std::vector<std::string>& overrides = {},
+                               const std::optional<std::string>& scenario = std::nullopt);
 
 // The stable-step cross-check, called once the critical step is known: when
 // time.dt is not below critical_dt (s), the message "LOCATION: time.dt = ...

@@ -53,6 +53,31 @@ std::string node_value_text(const toml::node& node);
 // Applies "KEY=VALUE" overrides to the document (config_overrides.cpp).
 void apply_overrides(toml::table& root, const std::vector<std::string>& overrides, Diagnostics& diagnostics);
 
+// Applies one override whose value is a node of the file (a [[scenario]]
+// entry's): moved into the document, it keeps its position, so diagnostics
+// about it name the file and line. `origin` locates errors in the key path.
+void apply_override_node(toml::table& root, const std::string& key, toml::node&& value, const std::string& origin,
+                         Diagnostics& diagnostics);
+
+// One run of a [[scenario]] entry after sweep expansion: its name and the
+// (key, value node) pairs to apply; the nodes live in the document's
+// [[scenario]] array (config_scenarios.cpp).
+struct ScenarioAssignment {
+  std::string key;
+  toml::node* value = nullptr;
+};
+struct ExpandedScenario {
+  std::string name;
+  std::vector<ScenarioAssignment> assignments;  // overrides first, then one value per sweep key
+};
+
+// The scenarios of the document, sweeps expanded; shape errors of the
+// overrides and sweeps, duplicate and invalid names are reported.
+std::vector<ExpandedScenario> expand_scenarios(toml::table& root, Diagnostics& diagnostics);
+
+// Applies a scenario's assignments to the document (each value moved out of its entry).
+void apply_scenario(toml::table& root, const ExpandedScenario& scenario, Diagnostics& diagnostics);
+
 // Checks types, ranges, choices, unknown and missing keys against the schema
 // (config_validator.cpp). Input files are looked up relative to base_directory.
 void validate_document(const toml::table& root, const schema::Schema& schema,

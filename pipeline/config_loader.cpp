@@ -120,14 +120,38 @@ std::filesystem::path base_directory_of(const std::filesystem::path& source_name
 ConfigError::ConfigError(std::vector<ConfigDiagnostic> diagnostics)
     : InputError(join_diagnostics(diagnostics)), diagnostics_(std::move(diagnostics)) {}
 
+namespace {
+
+// Applies the named scenario's values (or reports the name as unknown); returns every scenario name.
+std::vector<std::string> select_scenario(toml::table& root, const std::optional<std::string>& scenario,
+                                         detail::Diagnostics& diagnostics) {
+  const auto scenarios = detail::expand_scenarios(root, diagnostics);
+  std::vector<std::string> names;
+  for (const auto& run : scenarios) names.push_back(run.name);
+  if (!scenario) return names;
+  for (const auto& run : scenarios)
+    if (run.name == *scenario) {
+      detail::apply_scenario(root, run, diagnostics);
+      return names;
+    }
+  std::string list;
+  for (const auto& name : names) list += (list.empty() ? "" : ", ") + name;
+  diagnostics.error_at(diagnostics.file_name(), fmt::format("no [[scenario]] named '{}'; scenarios: {}", *scenario,
+                                                            list.empty() ? "(none in this file)" : list));
+  return names;
+}
+
+}  // namespace
+
 SceneConfig parse_scene_config(std::string_view text, const std::filesystem::path& source_name,
-                               const std::vector<std::string>& overrides) {
+                               const std::vector<std::string>& overrides, const std::optional<std::string>& scenario) {
   const std::string file_name = source_name.string();
   const auto& schema = schema::scene_schema();
   const auto base_directory = base_directory_of(source_name);
   detail::Diagnostics diagnostics(file_name);
   toml::table root = parse_document(text, file_name);
 
+  std::vector<std::string> scenario_names = select_scenario(root, scenario, diagnostics);
   detail::apply_overrides(root, overrides, diagnostics);
   detail::validate_document(root, schema, base_directory, diagnostics);
   std::map<std::string, std::string, std::less<>> locations;
@@ -136,7 +160,10 @@ SceneConfig parse_scene_config(std::string_view text, const std::filesystem::pat
   detail::check_cross_fields(root, diagnostics);
   if (diagnostics.has_errors()) throw ConfigError(diagnostics.take_errors());
 
+  root.erase("scenario");  // a scenario's resolved config is a scene of its own
   SceneConfig config = detail::read_scene_config(root);
+  config.scenario_names = std::move(scenario_names);
+  config.scenario = scenario;
   config.source_file = source_name;
   config.resolved_toml = detail::resolved_toml_text(root, schema);
   config.warnings = diagnostics.take_warnings();
@@ -144,7 +171,8 @@ SceneConfig parse_scene_config(std::string_view text, const std::filesystem::pat
   return config;
 }
 
-SceneConfig load_scene_config(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+SceneConfig load_scene_config(const std::filesystem::path& file, const std::vector<std::string>& overrides,
+                              const std::optional<std::string>& scenario) {
   std::ifstream stream(file, std::ios::binary);
   if (!stream) {
     const char* reason = std::filesystem::exists(file) ? "cannot be read" : "does not exist";
@@ -152,7 +180,7 @@ SceneConfig load_scene_config(const std::filesystem::path& file, const std::vect
   }
   std::ostringstream text;
   text << stream.rdbuf();
-  return parse_scene_config(text.str(), file, overrides);
+  return parse_scene_config(text.str(), file, overrides, scenario);
 }
 
 std::optional<std::string> validate_time_step(const SceneConfig& config, double critical_dt) {

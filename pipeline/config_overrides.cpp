@@ -157,6 +157,16 @@ class OverrideApplier {
   std::string shown_path_;
 };
 
+// The key path of an override, or an error at `origin` (nullopt).
+std::optional<std::vector<PathSegment>> checked_key_path(const std::string& key, const std::string& origin, Diagnostics& diagnostics) {
+  auto segments = parse_key_path(key);
+  if (!segments)
+    diagnostics.error_at(origin, fmt::format("invalid key '{}': expected dotted names with optional zero-based "
+                                             "indices, e.g. contact.ball_wall.friction or ball[0].radius",
+                                             key));
+  return segments;
+}
+
 void apply_override(toml::table& root, const std::string& text, Diagnostics& diagnostics) {
   const std::string origin = std::string(override_source_prefix) + text;
   const auto equals = text.find('=');
@@ -165,13 +175,8 @@ void apply_override(toml::table& root, const std::string& text, Diagnostics& dia
     return;
   }
   const std::string key = trim(std::string_view(text).substr(0, equals));
-  const auto segments = parse_key_path(key);
-  if (!segments) {
-    diagnostics.error_at(origin, fmt::format("invalid key '{}': expected dotted names with optional zero-based "
-                                             "indices, e.g. contact.ball_wall.friction or ball[0].radius",
-                                             key));
-    return;
-  }
+  const auto segments = checked_key_path(key, origin, diagnostics);
+  if (!segments) return;
   OverrideApplier applier(origin, parse_value(text.substr(equals + 1), origin), diagnostics);
   applier.apply(root, *segments);
 }
@@ -180,6 +185,16 @@ void apply_override(toml::table& root, const std::string& text, Diagnostics& dia
 
 void apply_overrides(toml::table& root, const std::vector<std::string>& overrides, Diagnostics& diagnostics) {
   for (const auto& text : overrides) apply_override(root, text, diagnostics);
+}
+
+void apply_override_node(toml::table& root, const std::string& key, toml::node&& value, const std::string& origin,
+                         Diagnostics& diagnostics) {
+  const auto segments = checked_key_path(key, origin, diagnostics);
+  if (!segments) return;
+  toml::table document;  // "v" = the value, moved so it keeps its source position
+  value.visit([&](auto& concrete) { document.insert_or_assign("v", std::move(concrete)); });
+  OverrideApplier applier(origin, std::move(document), diagnostics);
+  applier.apply(root, *segments);
 }
 
 }  // namespace talus::pipeline::detail

@@ -142,7 +142,8 @@ void read_scene_content(const toml::table& root, SceneConfig& config) {
   if (const auto* release = optional_table(root, "release")) {
     ReleaseConfig result{number(*release, "r_min"), number(*release, "r_max"),
                          release->at("ball_count").value<std::int64_t>().value(), text(*release, "material"), 0,
-                         static_cast<std::uint64_t>(release->at("seed").value<std::int64_t>().value())};
+                         static_cast<std::uint64_t>(release->at("seed").value<std::int64_t>().value()),
+                         release->at("settling_steps").value<std::int64_t>().value()};
     result.material_index = material_index(config.materials, result.material);
     config.release = std::move(result);
   }
@@ -171,7 +172,9 @@ SceneConfig read_scene_config(const toml::table& root) {
   config.time = {number(time, "duration"), optional_number(time, "dt"), number(time, "safety_factor")};
   const auto& output = required_table(root, "output");
   config.output = {text(output, "directory"), number(output, "trajectory_interval"), number(output, "energy_interval"),
-                   number(output, "snapshot_interval")};
+                   number(output, "snapshot_interval"), number(output, "deposit_cell_size")};
+  const auto& stop = required_table(root, "stop");
+  config.stop = {stop.at("when_settled").value<bool>().value(), number(stop, "rest_speed"), number(stop, "rest_time")};
   if (const auto* domain = optional_table(root, "domain")) config.domain = DomainConfig{float3(*domain, "min"), float3(*domain, "max")};
   config.neighbour = {number(required_table(root, "neighbour"), "skin")};
   for (const auto* entry : entries(root, "material")) {

@@ -72,7 +72,23 @@ std::vector<TableSpec> general_tables() {
                 {.name = "energy_interval", .type = Float, .unit = "s", .default_value = 0.01,
                  .minimum = at_least(0), .doc = "Interval between energy-budget records; 0 = off."},
                 {.name = "snapshot_interval", .type = Float, .unit = "s", .default_value = 1.0,
-                 .minimum = at_least(0), .doc = "Interval between full-state snapshots; 0 = off."}}},
+                 .minimum = at_least(0),
+                 .doc = "Interval between ball snapshots in snapshots.h5 (positions, radii, velocities, ids; "
+                        "snapshots.xdmf opens them in ParaView); 0 = off."},
+                {.name = "deposit_cell_size", .type = Float, .unit = "m", .default_value = 0.0,
+                 .minimum = at_least(0),
+                 .doc = "Cell size of the grid on which summary.json's deposit_area_m2 counts the cells holding "
+                        "the centre of a ball at rest; 0: the largest ball diameter."}}},
+      {.path = "stop", .doc = "When the run ends before time.duration: once every ball is at rest, has entered the "
+                              "water or has left the domain.",
+       .keys = {{.name = "when_settled", .type = Boolean, .default_value = true,
+                 .doc = "Stop once every ball is at rest, in the water or removed (never before the last [[wall]] "
+                        "removal_time); false: always run to time.duration."},
+                {.name = "rest_speed", .type = Float, .unit = "m/s", .default_value = 0.05, .minimum = above(0),
+                 .doc = "A ball is at rest while its translational speed stays below this (spin is left out: "
+                        "rotation about the contact normal is undamped)."},
+                {.name = "rest_time", .type = Float, .unit = "s", .default_value = 1.0, .minimum = at_least(0),
+                 .doc = "How long the speed must stay below rest_speed before the ball counts as at rest."}}},
       {.path = "domain", .presence = TablePresence::Optional,
        .doc = "Box outside which balls are removed (and counted); absent = no removal.",
        .keys = {{.name = "min", .type = Float3, .unit = "m", .required = true, .doc = "Lower corner."},
@@ -230,7 +246,30 @@ std::vector<TableSpec> scene_content_tables() {
                 {.name = "material", .type = String, .default_value = std::string("{material[0].name}"),
                  .doc = "Name of a [[material]]; default: the first one."},
                 {.name = "seed", .type = Integer, .default_value = std::int64_t{1}, .minimum = at_least(0),
-                 .doc = "Seed of the random radii and placement (same seed, same balls)."}}},
+                 .doc = "Seed of the random radii and placement (same seed, same balls)."},
+                {.name = "settling_steps", .type = Integer, .default_value = std::int64_t{200000}, .minimum = above(0),
+                 .doc = "Most steps of each settling round of the packing (under gravity with local damping); a "
+                        "round that reaches it ends unsettled, and the log says 'step limit' with the kinetic energy "
+                        "left."}}},
+  };
+}
+
+// Named variants of the scene, run by `talus run` each in its own subdirectory
+// (pipeline/config_scenarios.cpp reads them before the scene is validated).
+std::vector<TableSpec> scenario_tables() {
+  return {
+      {.path = "scenario", .presence = TablePresence::ArrayOfTables,
+       .doc = "Named variants of the scene: with one or more [[scenario]] entries `talus run` runs every "
+              "scenario (in parallel processes where cores allow), each in RUN_DIR/NAME; the base scene "
+              "alone is not run (add a scenario without overrides for it).",
+       .keys = {{.name = "name", .type = String, .required = true,
+                 .doc = "Unique name, used as the subdirectory (no '/')."},
+                {.name = "overrides", .type = KeyTable,
+                 .doc = "Keys to change, as with --set: { \"contact.ball_wall.friction\" = 0.6, "
+                        "\"release.seed\" = 2 }; checked like the file."},
+                {.name = "sweep", .type = KeyTable,
+                 .doc = "Lists of values, one run per combination: { \"contact.ball_wall.friction\" = [0.4, "
+                        "0.5] } runs NAME-0.4 and NAME-0.5 (values joined by '-' in key order)."}}},
   };
 }
 
@@ -250,6 +289,8 @@ std::vector<std::string> cross_check_texts() {
       "domain.min is below domain.max on every axis.",
       "release.r_min <= release.r_max.",
       "Exactly one of normal_ratio and restitution in each effects.viscous_damping sub-table.",
+      "[[scenario]]: names, after sweep expansion, are unique and contain no '/'; sweep values are non-empty "
+      "arrays; every override key is a scene key, checked like the file (errors name the override's line).",
       "Input files exist; an error names the path as written and as resolved against the config file's folder.",
       "Warnings only: parameters the chosen contact laws ignore (e.g. youngs_modulus with the linear law), and a "
       "[[wall]] removal_time that is not before time.duration.",
@@ -258,7 +299,8 @@ std::vector<std::string> cross_check_texts() {
 
 Schema build_schema() {
   Schema result;
-  for (auto group : {general_tables(), material_and_contact_tables(), effect_tables(), scene_content_tables()}) {
+  for (auto group : {general_tables(), material_and_contact_tables(), effect_tables(), scene_content_tables(),
+                     scenario_tables()}) {
     for (auto& table : group) result.tables.push_back(std::move(table));
   }
   result.cross_checks = cross_check_texts();

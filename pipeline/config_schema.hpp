@@ -25,6 +25,7 @@ enum class ValueType {
   Choice,           // a string out of KeySpec::choices
   InputFile,        // a path to an existing file, relative to the config file's folder
   OutputDirectory,  // a path to a directory to create, relative to the working directory
+  KeyTable,         // an inline table of quoted dotted keys to values ([[scenario]] overrides and sweeps)
 };
 
 // One side of an allowed range.

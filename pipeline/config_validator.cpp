@@ -154,6 +154,9 @@ class Validator {
       case ValueType::Choice: return check_choice(node, key, shown);
       case ValueType::Float3: return check_float3(node, key, shown);
       case ValueType::InputFile: return check_input_file(node, key, shown);
+      case ValueType::KeyTable:
+        if (!node.is_table()) type_error(node, shown, key.type);
+        return;
     }
   }
 

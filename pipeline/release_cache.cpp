@@ -1,5 +1,7 @@
-// See release_cache.hpp. An entry is a text file: a header line, the packing
-// summary, then one line per ball with 17 significant digits (exact doubles).
+// See release_cache.hpp. A release entry is a text file: a header line, the
+// packing summary, then one line per ball with 17 significant digits (exact
+// doubles). A mesh entry is binary: a header line, the mesh summary line, the
+// vertex and triangle counts, then the raw vertex doubles and index triples.
 #include "pipeline/release_cache.hpp"
 
 #include "pipeline/atomic_file.hpp"
@@ -7,6 +9,9 @@
 #include <fmt/format.h>
 
 #include <cstring>
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 
@@ -64,6 +69,7 @@ std::uint64_t release_cache_key(const dem::HeightGrid& terrain, const dem::Heigh
   h.value(options.target_count);
   h.value(options.rock_density);
   h.value(options.seed);
+  h.value(options.max_settling_steps);
   h.value(options.threads);  // settling is reproducible for a given thread count only
   h.value(options.radii.size());
   if (!options.radii.empty()) h.bytes(options.radii.data(), options.radii.size() * sizeof(double));
@@ -95,6 +101,81 @@ void store_cached_release(const std::filesystem::path& cache_directory, std::uin
   for (const auto& ball : release.balls)
     file.stream() << fmt::format("{:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", ball.position.x(), ball.position.y(), ball.position.z(),
                                  ball.radius, ball.density);
+  file.commit();
+}
+
+CacheEntryLock::CacheEntryLock(const std::filesystem::path& cache_directory, const std::string& entry_name) {
+  std::error_code error;
+  std::filesystem::create_directories(cache_directory, error);
+  if (error) return;
+  descriptor_ = ::open((cache_directory / (entry_name + ".lock")).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (descriptor_ >= 0 && ::flock(descriptor_, LOCK_EX) != 0) {
+    ::close(descriptor_);
+    descriptor_ = -1;
+  }
+}
+
+CacheEntryLock::~CacheEntryLock() {
+  if (descriptor_ < 0) return;
+  ::flock(descriptor_, LOCK_UN);
+  ::close(descriptor_);
+}
+
+std::uint64_t mesh_cache_key(const dem::HeightGrid& surface, const std::vector<std::uint8_t>& keep_full_resolution,
+                             double vertical_tolerance, std::int64_t max_triangle_count) {
+  Fnv1a h;
+  h.text(TALUS_VERSION);
+  h.text("sliding surface mesh");
+  hash_grid(h, surface);
+  h.value(keep_full_resolution.size());
+  h.bytes(keep_full_resolution.data(), keep_full_resolution.size());
+  h.value(vertical_tolerance);
+  h.value(max_triangle_count);
+  return h.result();
+}
+
+namespace {
+
+std::filesystem::path mesh_entry_path(const std::filesystem::path& directory, std::uint64_t key) {
+  return directory / fmt::format("mesh-{:016x}.bin", key);
+}
+
+constexpr const char* mesh_header = "talus sliding surface mesh v1";
+
+}  // namespace
+
+std::optional<CachedMesh> load_cached_mesh(const std::filesystem::path& cache_directory, std::uint64_t key) {
+  std::ifstream stream(mesh_entry_path(cache_directory, key), std::ios::binary);
+  if (!stream) return std::nullopt;
+  std::string line;
+  CachedMesh cached;
+  if (!std::getline(stream, line) || line != mesh_header || !std::getline(stream, cached.summary)) return std::nullopt;
+  std::uint64_t counts[2] = {0, 0};
+  if (!stream.read(reinterpret_cast<char*>(counts), sizeof counts)) return std::nullopt;
+  if (counts[0] > (1ull << 32) || counts[1] > (1ull << 32)) return std::nullopt;
+  cached.mesh.vertices.resize(counts[0]);
+  cached.mesh.triangles.resize(counts[1]);
+  for (auto& vertex : cached.mesh.vertices)
+    if (!stream.read(reinterpret_cast<char*>(vertex.data()), 3 * sizeof(double))) return std::nullopt;
+  if (!stream.read(reinterpret_cast<char*>(cached.mesh.triangles.data()),
+                   static_cast<std::streamsize>(counts[1] * sizeof(std::array<std::int32_t, 3>))))
+    return std::nullopt;
+  for (const auto& triangle : cached.mesh.triangles)
+    for (const auto index : triangle)
+      if (index < 0 || static_cast<std::uint64_t>(index) >= counts[0]) return std::nullopt;
+  return cached;
+}
+
+void store_cached_mesh(const std::filesystem::path& cache_directory, std::uint64_t key, const CachedMesh& cached) {
+  std::filesystem::create_directories(cache_directory);
+  AtomicFile file(mesh_entry_path(cache_directory, key));
+  auto& out = file.stream();
+  out << mesh_header << '\n' << cached.summary << '\n';
+  const std::uint64_t counts[2] = {cached.mesh.vertices.size(), cached.mesh.triangles.size()};
+  out.write(reinterpret_cast<const char*>(counts), sizeof counts);
+  for (const auto& vertex : cached.mesh.vertices) out.write(reinterpret_cast<const char*>(vertex.data()), 3 * sizeof(double));
+  out.write(reinterpret_cast<const char*>(cached.mesh.triangles.data()),
+            static_cast<std::streamsize>(counts[1] * sizeof(std::array<std::int32_t, 3>)));
   file.commit();
 }
 

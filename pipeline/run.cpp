@@ -1,23 +1,31 @@
-// `talus run` for a scene: builds the engine from the scene, steps it to the
-// scene's duration while writing the energy series and trajectories at their
-// intervals, logs progress, and writes summary.json. The log goes to the
-// console and to run.log in the run directory.
+// `talus run` for one scene: builds the engine from the scene (for terrain
+// scenes: ingest, mesh, pack and settle, each reused from the stage cache
+// when its inputs did not change), then steps the run-out until every ball
+// is at rest, in the water or out of the domain ([stop]), or to the
+// duration, while writing the energy series, trajectories and snapshots at
+// their intervals and reporting progress. At the end: final_balls.csv,
+// removed_balls.csv and summary.json with the run-out figures, and the
+// contributions' own files. The log goes to the console and to run.log.
 #include "pipeline/run.hpp"
 
 #include "mesh/mesh_io.hpp"
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/config.hpp"
+#include "pipeline/run_contribution.hpp"
 #include "pipeline/run_outputs.hpp"
+#include "pipeline/run_progress.hpp"
+#include "pipeline/run_statistics.hpp"
 #include "pipeline/scene_builder.hpp"
+#include "pipeline/snapshot_writer.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <unistd.h>
 
 namespace talus::pipeline {
 
@@ -43,43 +51,152 @@ std::string file_name_of(std::string name) {
   return name;
 }
 
-double max_speed(const dem::Particles& p) {
-  double speed = 0.0;
-  for (const auto& v : p.velocity) speed = std::max(speed, v.norm());
-  return speed;
+struct RunLoggers {
+  std::shared_ptr<spdlog::logger> both;       // console and run.log
+  std::shared_ptr<spdlog::logger> file_only;  // run.log
+};
+
+RunLoggers run_loggers(const std::filesystem::path& log_file) {
+  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file.string(), true);
+  auto both = std::make_shared<spdlog::logger>("run", spdlog::default_logger()->sinks().begin(), spdlog::default_logger()->sinks().end());
+  both->sinks().push_back(file_sink);
+  auto file_only = std::make_shared<spdlog::logger>("run-file", file_sink);
+  for (auto* logger : {both.get(), file_only.get()}) logger->set_pattern("[%Y-%m-%d %H:%M:%S] %l: %v");
+  return {both, file_only};
 }
 
-std::string summary_json(const SceneConfig& config, const dem::Simulation& sim, std::size_t initial_balls, double wall_seconds,
-                         double initial_energy, double peak_speed) {
-  nlohmann::ordered_json j;
-  const dem::EnergyReport e = sim.energy();
-  j["scene"] = config.scene.name;
-  j["talus_version"] = TALUS_VERSION;
-  j["ball_count"] = initial_balls;
-  j["balls_remaining"] = sim.particles().size();
-  j["balls_removed"] = sim.removed_balls().size();
-  j["steps"] = sim.step_count();
-  j["dt_s"] = sim.time_step();
-  j["critical_dt_s"] = sim.critical_time_step();
-  j["simulated_time_s"] = sim.time();
-  j["wall_time_s"] = wall_seconds;
-  j["particle_steps_per_s"] = wall_seconds > 0 ? static_cast<double>(initial_balls) * static_cast<double>(sim.step_count()) / wall_seconds : 0.0;
-  j["max_ball_speed_m_s"] = peak_speed;
-  j["contact_model"] = sim.contact_model().name();
-  j["effects"] = sim.effect_names();
-  j["neighbour_rebuilds"] = sim.neighbour_search().rebuild_count();
-  j["energy_initial_J"] = initial_energy;
-  j["energy_final_J"] = e.total();
-  j["kinetic_energy_final_J"] = e.kinetic_translation + e.kinetic_rotation;
-  return j.dump(2) + "\n";
-}
+// Everything recorded during one run-out, from the first to the last step.
+class RunRecorder {
+ public:
+  RunRecorder(const SceneConfig& config, const std::filesystem::path& directory, dem::Simulation& sim, const RunLoggers& logs)
+      : config_(config), directory_(directory), sim_(sim), outputs_(directory, config.output.trajectory_interval > 0.0),
+        energy_clock_{config.output.energy_interval}, trajectory_clock_{config.output.trajectory_interval},
+        snapshot_clock_{config.output.snapshot_interval}, contributions_(make_run_contributions(config, sim)),
+        tracker_(sim.particles(), config.stop.rest_speed, config.stop.rest_time, water_test()),
+        progress_(config.time.duration, isatty(STDERR_FILENO) != 0, isatty(STDERR_FILENO) ? logs.file_only : logs.both) {
+    if (config.output.snapshot_interval > 0.0) snapshots_ = std::make_unique<SnapshotWriter>(directory);
+    for (const dem::Wall& wall : sim.walls())  // balls at rest before a gate opens have not finished
+      if (std::isfinite(wall.removal_time)) earliest_stop_ = std::max(earliest_stop_, wall.removal_time);
+    initial_energy_ = sim.energy().total();
+    record();
+    peak_speed_ = tracker_.update(sim.particles(), sim.time()).max_speed;
+  }
 
-std::shared_ptr<spdlog::logger> run_logger(const std::filesystem::path& log_file) {
-  auto logger = std::make_shared<spdlog::logger>("run", spdlog::default_logger()->sinks().begin(), spdlog::default_logger()->sinks().end());
-  logger->sinks().push_back(std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file.string(), true));
-  logger->set_pattern("[%Y-%m-%d %H:%M:%S] %l: %v");
-  return logger;
-}
+  // Steps to the stop criterion or the duration; returns the stop reason.
+  std::string run() {
+    const auto steps = static_cast<std::uint64_t>(std::ceil(config_.time.duration / sim_.time_step() - 1e-9));
+    start_ = Clock::now();
+    for (std::uint64_t s = 0; s < steps; ++s) {
+      const bool energy_due = energy_clock_.interval > 0.0 && sim_.time() + sim_.time_step() + 1e-12 >= energy_clock_.next;
+      sim_.step(energy_due);
+      for (auto& contribution : contributions_) contribution->after_step(sim_);
+      const RestTracker::StepState state = tracker_.update(sim_.particles(), sim_.time());
+      peak_speed_ = std::max(peak_speed_, state.max_speed);
+      record();
+      progress_.update(sim_.time(), s + 1);
+      if (sim_.time() < earliest_stop_) continue;
+      if (auto reason = stop_reason(state, config_.stop.when_settled)) return finish_stepping(*reason);
+    }
+    return finish_stepping("duration");
+  }
+
+  void finish(const std::string& reason, spdlog::logger& log) {
+    const std::vector<BallOutcome> outcomes = tracker_.outcomes(sim_);
+    write_final_balls(directory_ / "final_balls.csv", outcomes);
+    if (snapshots_) snapshots_->commit();
+    SummaryFigures figures = base_figures(reason);
+    add_runout_figures(outcomes, figures);
+    for (auto& contribution : contributions_) contribution->finish(sim_, directory_, figures);
+    outputs_.finish(sim_, figures.json());
+    log.info("stopped at t = {:.4g} s ({}): {} steps in {:.3g} s, {} balls removed, {} snapshots; outputs in {}", sim_.time(), reason,
+             sim_.step_count(), wall_seconds_, sim_.removed_balls().size(), snapshots_ ? snapshots_->snapshot_count() : 0,
+             directory_.string());
+  }
+
+ private:
+  std::function<bool(std::int64_t)> water_test() const {
+    if (contributions_.empty()) return {};
+    return [this](std::int64_t id) {
+      for (const auto& contribution : contributions_)
+        if (contribution->entered_water(id)) return true;
+      return false;
+    };
+  }
+
+  void record() {
+    if (energy_clock_.due(sim_.time())) outputs_.write_energy(sim_);
+    if (trajectory_clock_.due(sim_.time())) outputs_.write_trajectories(sim_);
+    if (snapshot_clock_.due(sim_.time()) && snapshots_) snapshots_->write(sim_.particles(), sim_.time());
+  }
+
+  // The last state is always in the snapshots.
+  std::string finish_stepping(const std::string& reason) {
+    wall_seconds_ = std::chrono::duration<double>(Clock::now() - start_).count();
+    progress_.finish();
+    if (snapshots_ && snapshot_clock_.next - snapshot_clock_.interval < sim_.time() - 1e-12) snapshots_->write(sim_.particles(), sim_.time());
+    return reason;
+  }
+
+  SummaryFigures base_figures(const std::string& reason) const {
+    SummaryFigures f;
+    const dem::EnergyReport e = sim_.energy();
+    const auto initial_balls = static_cast<std::int64_t>(sim_.particles().size() + sim_.removed_balls().size());
+    f.set("scene", config_.scene.name);
+    if (config_.scenario) f.set("scenario", *config_.scenario);
+    f.set("talus_version", std::string(TALUS_VERSION));
+    f.set("ball_count", initial_balls);
+    f.set("balls_remaining", static_cast<std::int64_t>(sim_.particles().size()));
+    f.set("balls_removed", static_cast<std::int64_t>(sim_.removed_balls().size()));
+    f.set("steps", static_cast<std::int64_t>(sim_.step_count()));
+    f.set("time_step_s", sim_.time_step());
+    f.set("dt_s", sim_.time_step());
+    f.set("critical_dt_s", sim_.critical_time_step());
+    f.set("simulated_time_s", sim_.time());
+    f.set("stop_reason", reason);
+    f.set("wall_time_s", wall_seconds_);
+    f.set("particle_steps_per_s", wall_seconds_ > 0 ? static_cast<double>(initial_balls) * static_cast<double>(sim_.step_count()) / wall_seconds_ : 0.0);
+    f.set("max_ball_speed_m_s", peak_speed_);
+    f.set("contact_model", sim_.contact_model().name());
+    f.set("effects", sim_.effect_names());
+    f.set("neighbour_rebuilds", static_cast<std::int64_t>(sim_.neighbour_search().rebuild_count()));
+    f.set("energy_initial_J", initial_energy_);
+    f.set("energy_final_J", e.total());
+    f.set("kinetic_energy_final_J", e.kinetic_translation + e.kinetic_rotation);
+    f.set("snapshot_count", static_cast<std::int64_t>(snapshots_ ? snapshots_->snapshot_count() : 0));
+    return f;
+  }
+
+  void add_runout_figures(const std::vector<BallOutcome>& outcomes, SummaryFigures& f) const {
+    const RunoutFigures r = runout_figures(outcomes, config_.output.deposit_cell_size);
+    std::int64_t counts[4] = {0, 0, 0, 0};
+    for (const auto& ball : outcomes) ++counts[static_cast<int>(ball.state)];
+    f.set("balls_moving", counts[static_cast<int>(BallState::moving)]);
+    f.set("balls_at_rest", counts[static_cast<int>(BallState::rest)]);
+    f.set("balls_in_water", counts[static_cast<int>(BallState::water)]);
+    f.set("total_mass_kg", tracker_.total_mass());
+    f.set_optional("runout_duration_95_s", r.duration_95);
+    f.set_optional("runout_duration_100_s", r.duration_100);
+    f.set_optional("travel_angle_mass_centre_deg", r.travel_angle_mass_centre);
+    f.set_optional("travel_angle_farthest_5pct_deg", r.travel_angle_farthest_5pct);
+    f.set("deposit_area_m2", r.deposit_area);
+    f.set("deposit_cell_size_m", r.deposit_cell_size);
+    f.set("rest_speed_m_s", config_.stop.rest_speed);
+    f.set("rest_time_s", config_.stop.rest_time);
+  }
+
+  const SceneConfig& config_;
+  std::filesystem::path directory_;
+  dem::Simulation& sim_;
+  RunOutputs outputs_;
+  IntervalClock energy_clock_, trajectory_clock_, snapshot_clock_;
+  std::vector<std::unique_ptr<RunContribution>> contributions_;
+  RestTracker tracker_;
+  ProgressReporter progress_;
+  std::unique_ptr<SnapshotWriter> snapshots_;
+  double initial_energy_ = 0.0, peak_speed_ = 0.0, wall_seconds_ = 0.0;
+  double earliest_stop_ = 0.0;  // s: no stop before the last wall removal
+  Clock::time_point start_ = Clock::now();
+};
 
 }  // namespace
 
@@ -88,52 +205,32 @@ void run_scene(const SceneConfig& config, const RunOptions& options) {
   std::filesystem::create_directories(directory);
   write_file_atomically(directory / "resolved_config.toml", config.resolved_toml);
   const auto log_partial = directory / "run.log.partial";
-  auto log = run_logger(log_partial);
+  RunLoggers logs = run_loggers(log_partial);
+  auto& log = logs.both;
   // Stages log through the default logger: during the run it also writes run.log.
   struct DefaultLoggerScope {
     std::shared_ptr<spdlog::logger> previous = spdlog::default_logger();
     ~DefaultLoggerScope() { spdlog::set_default_logger(previous); }
   } default_logger_scope;
   spdlog::set_default_logger(log);
+  if (config.scenario) log->info("scenario '{}' of {}", *config.scenario, config.source_file.string());
   auto simulation = build_simulation(config, options.threads);
   dem::Simulation& sim = *simulation;
-  const std::size_t initial_balls = sim.particles().size();
   log->info("scene '{}' from {}: {} balls, {} walls, contact model {}, effects [{}]", config.scene.name, config.source_file.string(),
-            initial_balls, sim.walls().size(), sim.contact_model().name(), fmt::join(sim.effect_names(), ", "));
-  log->info("time step {:.6g} s ({:.3g} of the critical step {:.6g} s), duration {} s", sim.time_step(),
-            sim.time_step() / sim.critical_time_step(), sim.critical_time_step(), config.time.duration);
+            sim.particles().size(), sim.walls().size(), sim.contact_model().name(), fmt::join(sim.effect_names(), ", "));
+  log->info("time step {:.6g} s ({:.3g} of the critical step {:.6g} s), duration {} s; stop {}", sim.time_step(),
+            sim.time_step() / sim.critical_time_step(), sim.critical_time_step(), config.time.duration,
+            config.stop.when_settled ? fmt::format("when every ball is at rest (speed < {} m/s for {} s), in the water or removed",
+                                                   config.stop.rest_speed, config.stop.rest_time)
+                                     : std::string("at the duration"));
 
   for (const dem::Wall& wall : sim.walls())  // the wall meshes, for ParaView and MeshLab
     if (wall.kind == dem::Wall::Kind::mesh) mesh::write_ply(wall.mesh->mesh(), (directory / (file_name_of(wall.name) + ".ply")).string());
-  RunOutputs outputs(directory, config.output.trajectory_interval > 0.0);
-  IntervalClock energy_clock{config.output.energy_interval}, trajectory_clock{config.output.trajectory_interval};
-  const double initial_energy = sim.energy().total();
-  if (energy_clock.due(0.0)) outputs.write_energy(sim);
-  if (trajectory_clock.due(0.0)) outputs.write_trajectories(sim);
-  const auto steps = static_cast<std::uint64_t>(std::ceil(config.time.duration / sim.time_step() - 1e-9));
-  const auto start = Clock::now();
-  auto last_progress = start;
-  double peak_speed = max_speed(sim.particles());
-  for (std::uint64_t s = 0; s < steps; ++s) {
-    const double next_time = sim.time() + sim.time_step();
-    const bool energy_due = config.output.energy_interval > 0.0 && next_time + 1e-12 >= energy_clock.next;
-    sim.step(energy_due);
-    if (energy_clock.due(sim.time())) outputs.write_energy(sim);
-    if (trajectory_clock.due(sim.time())) outputs.write_trajectories(sim);
-    if ((s & 63u) == 0) peak_speed = std::max(peak_speed, max_speed(sim.particles()));
-    if (const auto now = Clock::now(); now - last_progress > std::chrono::seconds(5)) {
-      last_progress = now;
-      const double elapsed = std::chrono::duration<double>(now - start).count();
-      log->info("t = {:.4g} s ({:.1f} %), {:.0f} steps/s, ETA {:.0f} s", sim.time(), 100.0 * static_cast<double>(s + 1) / static_cast<double>(steps),
-                static_cast<double>(s + 1) / elapsed, elapsed * static_cast<double>(steps - s - 1) / static_cast<double>(s + 1));
-    }
-  }
-  const double wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  peak_speed = std::max(peak_speed, max_speed(sim.particles()));
-  outputs.finish(sim, summary_json(config, sim, initial_balls, wall_seconds, initial_energy, peak_speed));
-  log->info("done: {} steps in {:.3g} s, {} balls removed; outputs in {}", sim.step_count(), wall_seconds, sim.removed_balls().size(),
-            directory.string());
+  RunRecorder recorder(config, directory, sim, logs);
+  const std::string reason = recorder.run();
+  recorder.finish(reason, *log);
   log->flush();
+  logs = {};
   log.reset();
   std::filesystem::rename(log_partial, directory / "run.log");
 }

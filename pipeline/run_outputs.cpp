@@ -54,4 +54,13 @@ void RunOutputs::finish(const dem::Simulation& simulation, const std::string& su
   write_file_atomically(directory_ / "summary.json", summary_json);
 }
 
+void write_final_balls(const std::filesystem::path& file, const std::vector<BallOutcome>& balls) {
+  AtomicFile out(file);
+  out.stream() << "id,x_m,y_m,z_m,radius_m,mass_kg,state\n";
+  for (const auto& b : balls)
+    out.stream() << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", b.id, b.end.x(), b.end.y(), b.end.z(), b.radius, b.mass,
+                                state_name(b.state));
+  out.commit();
+}
+
 }  // namespace talus::pipeline

@@ -1,10 +1,12 @@
-// The files a verification run writes besides the log: the energy series,
-// per-ball trajectories at an interval, the removed balls and summary.json.
+// The files a run writes besides the log and the snapshots: the energy series,
+// per-ball trajectories at an interval, the removed balls, the final state of
+// every ball and summary.json.
 // Each is written under a .partial name and renamed when the run completes.
 #pragma once
 
 #include "dem/simulation.hpp"
 #include "pipeline/atomic_file.hpp"
+#include "pipeline/run_statistics.hpp"
 
 #include <filesystem>
 #include <memory>
@@ -26,5 +28,9 @@ class RunOutputs {
   std::unique_ptr<AtomicFile> trajectories_;
   bool energy_header_written_ = false;
 };
+
+// final_balls.csv: id,x_m,y_m,z_m,radius_m,mass_kg,state (moving|rest|water|removed);
+// removed balls and balls in the water at the position where that happened.
+void write_final_balls(const std::filesystem::path& file, const std::vector<BallOutcome>& balls);
 
 }  // namespace talus::pipeline

@@ -95,6 +95,7 @@ std::string_view type_name(ValueType type) {
     case ValueType::Choice: return "choice";
     case ValueType::InputFile: return "file path";
     case ValueType::OutputDirectory: return "directory path";
+    case ValueType::KeyTable: return "table of dotted keys";
   }
   return "?";
 }

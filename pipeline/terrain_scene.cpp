@@ -46,16 +46,20 @@ mesh::PackingOptions packing_options(const SceneConfig& config, int threads) {
   options.target_count = release.ball_count;
   options.rock_density = config.materials.at(release.material_index).density;
   options.seed = release.seed;
+  options.max_settling_steps = release.settling_steps;
   options.threads = threads;
   return options;
 }
+
+std::filesystem::path cache_directory(const SceneConfig& config) { return config.output.directory.parent_path() / ".talus-cache"; }
 
 // The settled release from the cache beside the run directories, or packed now (and cached).
 std::vector<dem::BallDefinition> packed_release(const SceneConfig& config, const ingest::TerrainInputs& inputs, int threads,
                                                 std::vector<std::string>& report_lines) {
   const mesh::PackingOptions options = packing_options(config, threads);
   const std::uint64_t key = release_cache_key(inputs.terrain, *inputs.detachment, inputs.release_mask, inputs.crs_wkt, options);
-  const std::filesystem::path cache = config.output.directory.parent_path() / ".talus-cache";
+  const std::filesystem::path cache = cache_directory(config);
+  const CacheEntryLock lock(cache, fmt::format("release-{:016x}", key));
   if (auto cached = load_cached_release(cache, key)) {
     report_lines.push_back(fmt::format("release: reused the packed release {:016x} from {}: {}", key, cache.string(), cached->summary));
     return std::move(cached->balls);
@@ -73,6 +77,31 @@ std::vector<dem::BallDefinition> packed_release(const SceneConfig& config, const
     report_lines.push_back(fmt::format("release: not cached ({})", error.what()));
   }
   return packing.balls;
+}
+
+// The sliding-surface mesh from the cache, or meshed now (and cached).
+dem::TriangleMesh meshed_surface(const SceneConfig& config, const ingest::TerrainInputs& inputs, std::vector<std::string>& report_lines) {
+  mesh::MeshOptions options;
+  options.vertical_tolerance = config.terrain->mesh_tolerance;
+  options.keep_full_resolution = inputs.release_mask;
+  if (inputs.water_level) mark_shoreline(inputs.terrain, *inputs.water_level, options.keep_full_resolution);
+  const dem::HeightGrid surface = sliding_surface(inputs);
+  const std::uint64_t key = mesh_cache_key(surface, options.keep_full_resolution, options.vertical_tolerance, options.max_triangle_count);
+  const std::filesystem::path cache = cache_directory(config);
+  const CacheEntryLock lock(cache, fmt::format("mesh-{:016x}", key));
+  if (auto cached = load_cached_mesh(cache, key)) {
+    report_lines.push_back(fmt::format("sliding surface: reused the mesh {:016x} from {}: {}", key, cache.string(), cached->summary));
+    return std::move(cached->mesh);
+  }
+  mesh::MeshResult meshed = mesh::mesh_height_grid(surface, options);
+  const std::string summary = mesh::summary(meshed.report);
+  report_lines.push_back("sliding surface: " + summary);
+  try {  // a cache that cannot be written only costs time next run
+    store_cached_mesh(cache, key, {meshed.mesh, summary});
+  } catch (const std::exception& error) {
+    report_lines.push_back(fmt::format("sliding surface: not cached ({})", error.what()));
+  }
+  return std::move(meshed.mesh);
 }
 
 dem::Box footprint(const dem::HeightGrid& grid, double reach) {
@@ -96,13 +125,7 @@ TerrainScene build_terrain_scene(const SceneConfig& config, int threads) {
   TerrainScene scene;
   scene.report_lines.push_back(summarize_terrain(inputs));
   try {
-    mesh::MeshOptions mesh_options;
-    mesh_options.vertical_tolerance = config.terrain->mesh_tolerance;
-    mesh_options.keep_full_resolution = inputs.release_mask;
-    if (inputs.water_level) mark_shoreline(inputs.terrain, *inputs.water_level, mesh_options.keep_full_resolution);
-    mesh::MeshResult surface = mesh::mesh_height_grid(sliding_surface(inputs), mesh_options);
-    scene.report_lines.push_back("sliding surface: " + mesh::summary(surface.report));
-    scene.walls.push_back(dem::make_mesh_wall("sliding_surface", std::move(surface.mesh)));
+    scene.walls.push_back(dem::make_mesh_wall("sliding_surface", meshed_surface(config, inputs, scene.report_lines)));
 
     scene.balls = packed_release(config, inputs, threads, scene.report_lines);
     for (auto& ball : scene.balls) ball.material = static_cast<std::int32_t>(config.release->material_index);

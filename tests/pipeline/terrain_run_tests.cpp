@@ -1,18 +1,24 @@
 // End to end on a small terrain-driven scene: ESRI ASCII grids (terrain and
 // detachment, with a .prj CRS) -> ingest -> TIN wall -> packed, settled
-// release -> run-out. The released mass must slide downslope.
+// release -> run-out. The released mass must slide downslope; the stage
+// cache reuses the mesh and the packing when only run-out parameters change;
+// every file of the run directory opens with its own tool.
 #include "mesh/mesh_io.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/run.hpp"
+#include "run_directory_checks.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_floating_point.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 using namespace talus::pipeline;
@@ -34,14 +40,14 @@ constexpr double cell = 5.0, west = 500000.0, south = 6000000.0;  // m
 // A 30 % slope falling to the east. In a block near the top the detachment
 // lies below it, 8 m deep at the head scarp and daylighting downslope (a 50 %
 // sliding plane), so the released mass can slide out.
-std::string grid(bool detachment) {
+std::string grid(bool detachment, double offset = 0.0) {
   std::ostringstream text;
   text << "ncols " << columns << "\nnrows " << rows << "\nxllcorner " << west << "\nyllcorner " << south << "\ncellsize " << cell
        << "\nNODATA_value -9999\n";
   for (int row = 0; row < rows; ++row) {
     for (int column = 0; column < columns; ++column) {
       const double x = (column + 0.5) * cell;
-      double z = 0.3 * (columns * cell - x);
+      double z = 0.3 * (columns * cell - x) + offset;
       const bool inside = column >= 4 && column < 12 && row >= 8 && row < 16;
       if (detachment && inside) z -= 12.0 - column;  // m
       text << z << (column + 1 < columns ? " " : "\n");
@@ -201,5 +207,98 @@ TEST_CASE("a terrain scene without a detachment is refused naming the key", "[fa
     FAIL("the run started");
   } catch (const talus::InputError& error) {
     CHECK_THAT(error.what(), Catch::Matchers::ContainsSubstring("terrain.detachment"));
+  }
+}
+
+namespace {
+
+std::string log_of(const std::filesystem::path& run_directory) {
+  std::ifstream log(run_directory / "run.log");
+  std::stringstream text;
+  text << log.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+TEST_CASE("the sliding-surface mesh is cached: reused for a new friction, re-meshed for a new DTM or tolerance",
+          "[fast][run][terrain][cache]") {
+  ScratchDirectory scratch;
+  write_slope_rasters(scratch);
+  const auto scene_file = scratch.write("scene.toml", scene_text(scratch.path() / "first"));
+  auto run = [&](const std::string& name, std::vector<std::string> overrides) {
+    overrides.push_back("output.directory=\"" + (scratch.path() / name).string() + "\"");
+    overrides.push_back("time.duration=0.2");
+    run_scene(load_scene_config(scene_file, overrides), RunOptions{scene_file.string(), (scratch.path() / name).string(), 1});
+    return log_of(scratch.path() / name);
+  };
+  using Catch::Matchers::ContainsSubstring;
+  const std::string first = run("first", {});
+  CHECK_THAT(first, !ContainsSubstring("reused the mesh") && ContainsSubstring("sliding surface: TIN"));
+  CHECK_THAT(run("friction", {"contact.ball_wall.friction=0.25"}),
+             ContainsSubstring("reused the mesh") && ContainsSubstring("reused the packed release"));
+  // The reused mesh is the meshed one, vertex for vertex.
+  const auto meshed = talus::mesh::read_triangle_mesh((scratch.path() / "first" / "sliding_surface.ply").string());
+  const auto reused = talus::mesh::read_triangle_mesh((scratch.path() / "friction" / "sliding_surface.ply").string());
+  REQUIRE(meshed.vertices.size() == reused.vertices.size());
+  CHECK(meshed.triangles == reused.triangles);
+  for (std::size_t v = 0; v < meshed.vertices.size(); ++v) CHECK(meshed.vertices[v] == reused.vertices[v]);
+  // A new tolerance re-meshes; the packing does not depend on it.
+  CHECK_THAT(run("tolerance", {"terrain.mesh_tolerance=0.05"}),
+             !ContainsSubstring("reused the mesh") && ContainsSubstring("reused the packed release"));
+  // A new DTM (the slope 1 m higher) re-meshes and re-packs.
+  scratch.write("terrain.asc", grid(false, 1.0));
+  scratch.write("detachment.asc", grid(true, 1.0));
+  CHECK_THAT(run("dtm", {}), !ContainsSubstring("reused the mesh") && !ContainsSubstring("reused the packed release"));
+  CHECK_THAT(run("dtm_again", {}), ContainsSubstring("reused the mesh") && ContainsSubstring("reused the packed release"));
+}
+
+TEST_CASE("a tiny terrain scene runs end to end and every file of its run directory opens with its own tool",
+          "[fast][run][terrain][files]") {
+  ScratchDirectory scratch;
+  write_slope_rasters(scratch);
+  const auto run_directory = scratch.path() / "run";
+  const auto scene_file = scratch.write("scene.toml", scene_text(run_directory) + "[water]\nlevel = 10.0\n");
+  const auto start = std::chrono::steady_clock::now();
+  const auto result = talus::pipeline::testing::run_talus("run '" + scene_file.string() + "' --threads 1 --set output.snapshot_interval=0.5");
+  INFO(result.output);
+  REQUIRE(result.exit_code == 0);
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(60));
+
+  using namespace talus::pipeline::testing;
+  std::set<std::string> checked;
+  // resolved_config.toml: a valid scene of its own.
+  CHECK(load_scene_config(run_directory / "resolved_config.toml").release->ball_count == 12);
+  CHECK_THAT(log_of(run_directory), Catch::Matchers::ContainsSubstring("stopped at t = "));
+  std::ifstream summary_stream(run_directory / "summary.json");
+  const auto summary = nlohmann::json::parse(summary_stream);
+  for (const char* key : {"ball_count", "steps", "time_step_s", "simulated_time_s", "wall_time_s", "runout_duration_95_s",
+                          "runout_duration_100_s", "max_ball_speed_m_s", "travel_angle_mass_centre_deg",
+                          "travel_angle_farthest_5pct_deg", "deposit_area_m2", "deposit_cell_size_m", "stop_reason"}) {
+    INFO(key);
+    CHECK(summary.contains(key));
+  }
+  CHECK(summary["travel_angle_mass_centre_deg"].get<double>() > 0.0);  // it moved down the slope
+  CHECK(summary["travel_angle_mass_centre_deg"].get<double>() < 90.0);
+  for (const char* csv : {"energy.csv", "trajectories.csv", "removed_balls.csv", "final_balls.csv"}) {
+    INFO(csv);
+    read_consistent_csv(run_directory / csv);
+  }
+  // Mass is neither lost nor made: final_balls.csv holds every ball, their mass the total.
+  const auto final_balls = read_consistent_csv(run_directory / "final_balls.csv");
+  REQUIRE(final_balls.size() == 13);
+  double mass = 0.0;
+  for (std::size_t r = 1; r < final_balls.size(); ++r) mass += std::stod(final_balls[r][5]);
+  CHECK_THAT(mass, Catch::Matchers::WithinRel(summary["total_mass_kg"].get<double>(), 1e-12));
+  CHECK(talus::mesh::read_triangle_mesh((run_directory / "sliding_surface.ply").string()).triangle_count() > 0);
+  CHECK(h5dump_exit_code(run_directory / "snapshots.h5") == 0);
+  CHECK(xdmf_problems(run_directory / "snapshots.xdmf").empty());
+  CHECK(h5_doubles(run_directory / "snapshots.h5", "/time_s") == xdmf_times(run_directory / "snapshots.xdmf"));
+  const std::set<std::string> known{"resolved_config.toml", "run.log", "summary.json", "energy.csv", "trajectories.csv",
+                                    "removed_balls.csv", "final_balls.csv", "sliding_surface.ply", "snapshots.h5",
+                                    "snapshots.xdmf"};
+  for (const auto& entry : std::filesystem::directory_iterator(run_directory)) {
+    INFO("a run-directory file no check opens: " << entry.path().filename().string());
+    CHECK(known.count(entry.path().filename().string()) == 1);
   }
 }

@@ -1,0 +1,38 @@
+// The shipped demo (configs/demo.toml, the README's first command): it
+// validates with both scenarios, and a shortened run of one scenario goes
+// through ingest, meshing, packing of its 2,500 balls and the first seconds
+// of the run-out. [slow]: the packing takes most of a minute.
+#include "run_directory_checks.hpp"
+#include "test_support.hpp"
+
+#include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_string.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+using namespace talus::pipeline::testing;
+using Catch::Matchers::ContainsSubstring;
+
+TEST_CASE("configs/demo.toml validates and a shortened run of it completes", "[slow][demo]") {
+  const std::string demo = std::string(TALUS_SOURCE_DIR) + "/configs/demo.toml";
+  const auto validated = run_talus("validate '" + demo + "'");
+  INFO(validated.output);
+  REQUIRE(validated.exit_code == 0);
+  CHECK_THAT(validated.output, ContainsSubstring("OK: scenario base") && ContainsSubstring("OK: scenario low_basal_friction"));
+  CHECK_THAT(validated.output, ContainsSubstring("water at 0 m"));
+
+  ScratchDirectory scratch;
+  const auto run_directory = scratch.path() / "demo";
+  const auto result = run_talus("run '" + demo + "' --scenario base -o '" + run_directory.string() +
+                                "' --threads 1 --set time.duration=3.0");
+  INFO(result.output);
+  REQUIRE(result.exit_code == 0);
+  std::ifstream stream(run_directory / "summary.json");
+  const auto summary = nlohmann::json::parse(stream);
+  CHECK(summary["ball_count"] == 2500);
+  CHECK(summary["scenario"] == "base");
+  CHECK(summary["max_ball_speed_m_s"].get<double>() > 1.0);  // the released mass is moving after 3 s
+  CHECK(xdmf_problems(run_directory / "snapshots.xdmf").empty());
+}
