@@ -1,7 +1,8 @@
 // The shipped demo (configs/demo.toml, the README's first command): it
 // validates with both scenarios, and a shortened run of one scenario goes
 // through ingest, meshing, packing of its 2,500 balls and the first seconds
-// of the run-out. [slow]: the packing takes most of a minute.
+// of the run-out (the packing's settling shortened to 5000 steps). [slow]:
+// about half a minute.
 #include "run_directory_checks.hpp"
 #include "test_support.hpp"
 
@@ -26,7 +27,7 @@ TEST_CASE("configs/demo.toml validates and a shortened run of it completes", "[s
   ScratchDirectory scratch;
   const auto run_directory = scratch.path() / "demo";
   const auto result = run_talus("run '" + demo + "' --scenario base -o '" + run_directory.string() +
-                                "' --threads 1 --set time.duration=3.0");
+                                "' --threads 1 --set time.duration=3.0 --set release.settling_steps=5000");
   INFO(result.output);
   REQUIRE(result.exit_code == 0);
   std::ifstream stream(run_directory / "summary.json");
