@@ -269,7 +269,7 @@ std::vector<TableSpec> scenario_tables() {
                         "\"release.seed\" = 2 }; checked like the file."},
                 {.name = "sweep", .type = KeyTable,
                  .doc = "Lists of values, one run per combination: { \"contact.ball_wall.friction\" = [0.4, "
-                        "0.5] } runs NAME-0.4 and NAME-0.5 (values joined by '-' in key order)."}}},
+                        "0.5] } runs NAME-0.4 and NAME-0.5 (values joined by '-', keys in alphabetical order)."}}},
   };
 }
 

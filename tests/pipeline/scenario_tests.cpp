@@ -68,6 +68,18 @@ TEST_CASE("scenarios expand sweeps into named runs and apply their overrides", "
   CHECK(plain.contact.ball_wall.friction == 0.4);
 }
 
+TEST_CASE("a sweep over two keys runs every combination, in key order", "[fast][scenario]") {
+  const std::string text = minimal_scene() + R"(
+[[scenario]]
+name = "grid"
+sweep = { "contact.ball_wall.friction" = [0.3, 0.6], "release.seed" = [1, 2, 3] }
+)";
+  const SceneConfig base = parse_scene_config(text, "scene.toml");
+  // toml++ keeps an inline table's keys sorted: contact... before release...
+  CHECK(base.scenario_names == std::vector<std::string>{"grid-0.3-1", "grid-0.3-2", "grid-0.3-3", "grid-0.6-1", "grid-0.6-2",
+                                                        "grid-0.6-3"});
+}
+
 TEST_CASE("bad [[scenario]] entries are refused naming the entry", "[fast][scenario]") {
   std::string text = scenarios_text();
   text.replace(text.find("\"contact.ball_wall.friction\""), 28, "\"contact.ball_wall.fricton\"");
