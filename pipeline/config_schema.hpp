@@ -26,6 +26,7 @@ enum class ValueType {
   InputFile,        // a path to an existing file, relative to the config file's folder
   OutputDirectory,  // a path to a directory to create, relative to the working directory
   PointList2,       // an array of at least three [x, y] pairs of numbers (a polygon)
+  KeyTable,         // an inline table of quoted dotted keys to values ([[scenario]] overrides and sweeps)
 };
 
 // One side of an allowed range.

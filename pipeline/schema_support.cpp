@@ -96,6 +96,7 @@ std::string_view type_name(ValueType type) {
     case ValueType::InputFile: return "file path";
     case ValueType::OutputDirectory: return "directory path";
     case ValueType::PointList2: return "points";
+    case ValueType::KeyTable: return "table of dotted keys";
   }
   return "?";
 }

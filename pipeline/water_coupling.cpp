@@ -1,9 +1,13 @@
 // add_water_coupling and write_water_entry_outputs (see water_coupling.hpp).
 #include "pipeline/water_coupling.hpp"
 
+#include "pipeline/run_contribution.hpp"
+
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <cstdint>
+#include <unordered_set>
 
 namespace talus::pipeline {
 namespace {
@@ -45,7 +49,7 @@ coupling::SourceMetadata source_metadata(const SceneConfig& config, const ingest
   metadata.water_level = *inputs.water_level;
   metadata.entry_rule = water.entry_rule == WaterEntryRule::LowestPoint ? "lowest_point" : "centre";
   metadata.after_entry = water.continue_under_water ? "continue" : "remove";
-  metadata.bonded = false;  // no bonds in this release
+  metadata.bonded = config.effects.bonds.has_value();
   metadata.input_files = input_files(config);
   return metadata;
 }
@@ -123,6 +127,40 @@ coupling::EntryTotals write_water_entry_outputs(const WaterCoupling& coupling, c
   coupling::write_source_netcdf(directory / "water_entry.nc", source, events, coupling.metadata);
   if (coupling.dtopo) coupling::write_source_dtopo(directory / "water_entry.dtopo", source);
   return coupling::entry_totals(events, source);
+}
+
+namespace {
+
+class WaterContribution final : public RunContribution {
+ public:
+  explicit WaterContribution(WaterCoupling coupling) : coupling_(std::move(coupling)) {}
+  std::string name() const override { return "water_entry"; }
+  void after_step(const dem::Simulation&) override {
+    const auto& events = coupling_.record->events;
+    for (; seen_ < events.size(); ++seen_) entered_.insert(events[seen_].id);
+  }
+  bool entered_water(std::int64_t id) const override { return entered_.count(id) != 0; }
+  void finish(const dem::Simulation& simulation, const std::filesystem::path& directory, SummaryFigures& figures) override {
+    const coupling::EntryTotals totals = write_water_entry_outputs(coupling_, directory, simulation.time());
+    figures.set("entered_mass_kg", totals.mass);
+    figures.set("entered_volume_m3", totals.volume);
+    figures.set_optional("first_entry_time_s", totals.first_time);
+    figures.set("peak_entry_rate_kg_s", totals.peak_rate);
+    figures.set("water_entry_events", static_cast<std::int64_t>(totals.event_count));
+    spdlog::info("water entry: {} balls, {:.6g} kg, {:.6g} m³ entered; peak rate {:.6g} kg/s; source in water_entry.nc{}",
+                 totals.event_count, totals.mass, totals.volume, totals.peak_rate, coupling_.dtopo ? " and water_entry.dtopo" : "");
+  }
+
+ private:
+  WaterCoupling coupling_;
+  std::size_t seen_ = 0;  // events already in entered_
+  std::unordered_set<std::int64_t> entered_;
+};
+
+}  // namespace
+
+std::unique_ptr<RunContribution> make_water_contribution(WaterCoupling coupling) {
+  return std::make_unique<WaterContribution>(std::move(coupling));
 }
 
 }  // namespace talus::pipeline

@@ -43,6 +43,13 @@ std::optional<WaterCoupling> add_water_coupling(const SceneConfig& config, const
 coupling::EntryTotals write_water_entry_outputs(const WaterCoupling& coupling, const std::filesystem::path& directory,
                                                 double end_time);
 
+class RunContribution;
+// The run's side of the coupling (pipeline/run_contribution.hpp): which balls
+// entered the water (for the stop criterion and final_balls.csv), and at the
+// end the source files and the summary figures entered_mass_kg,
+// entered_volume_m3, first_entry_time_s, peak_entry_rate_kg_s, water_entry_events.
+std::unique_ptr<RunContribution> make_water_contribution(WaterCoupling coupling);
+
 // 64-bit FNV-1a of the text, 16 hex digits (the config hash in water_entry.nc).
 std::string text_hash(const std::string& text);
 

@@ -33,7 +33,7 @@ talus_stage_tests(mesh talus_mesh talus_ingest)
 talus_stage_tests(coupling talus_coupling talus_pipeline netCDF::netcdf PkgConfig::NETCDF_CXX4 nlohmann_json::nlohmann_json)
 # The report tests decode PNGs (libpng) and write GeoTIFF DTMs with the ingest tests' writer.
 find_package(PNG REQUIRED)
-talus_stage_tests(pipeline talus_pipeline nlohmann_json::nlohmann_json hdf5::hdf5 GDAL::GDAL PNG::PNG)
+talus_stage_tests(pipeline talus_pipeline nlohmann_json::nlohmann_json hdf5::hdf5 hdf5::hdf5_hl GDAL::GDAL PNG::PNG)
 if(TARGET test_pipeline)
   target_sources(test_pipeline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/ingest/synthetic_inputs.cpp)
 endif()
