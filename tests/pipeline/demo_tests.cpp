@@ -1,5 +1,5 @@
 // The shipped demo (configs/demo.toml, the README's first command): it
-// validates with both scenarios, and a shortened run of one scenario goes
+// validates with both scenarios, and a shortened run of the bonded scenario goes
 // through ingest, meshing, packing of its 2,500 balls and the first seconds
 // of the run-out (the packing's settling shortened to 5000 steps). [slow]:
 // about half a minute.
@@ -21,19 +21,20 @@ TEST_CASE("configs/demo.toml validates and a shortened run of it completes", "[s
   const auto validated = run_talus("validate '" + demo + "'");
   INFO(validated.output);
   REQUIRE(validated.exit_code == 0);
-  CHECK_THAT(validated.output, ContainsSubstring("OK: scenario base") && ContainsSubstring("OK: scenario low_basal_friction"));
+  CHECK_THAT(validated.output, ContainsSubstring("OK: scenario unbonded") && ContainsSubstring("OK: scenario bonded"));
   CHECK_THAT(validated.output, ContainsSubstring("water at 0 m"));
 
   ScratchDirectory scratch;
   const auto run_directory = scratch.path() / "demo";
-  const auto result = run_talus("run '" + demo + "' --scenario base -o '" + run_directory.string() +
+  const auto result = run_talus("run '" + demo + "' --scenario bonded -o '" + run_directory.string() +
                                 "' --threads 1 --set time.duration=3.0 --set release.settling_steps=5000");
   INFO(result.output);
   REQUIRE(result.exit_code == 0);
   std::ifstream stream(run_directory / "summary.json");
   const auto summary = nlohmann::json::parse(stream);
   CHECK(summary["ball_count"] == 2500);
-  CHECK(summary["scenario"] == "base");
+  CHECK(summary["scenario"] == "bonded");
+  CHECK(summary["intact_bonds_start"].get<int>() > 2500);  // bonds at the contacts of the packed mass
   CHECK(summary["max_ball_speed_m_s"].get<double>() > 1.0);  // the released mass is moving after 3 s
   CHECK(xdmf_problems(run_directory / "snapshots.xdmf").empty());
 }
