@@ -86,6 +86,16 @@ class WaterEntry final : public dem::Effect {
     entered_.swap(permuted);
   }
 
+  // Checkpoints: the per-ball column and the events recorded so far (the record is the run's).
+  void save_state(dem::StateArchive& archive, const std::string& prefix) const override {
+    archive.put(prefix + "entered", entered_);
+    archive.put(prefix + "events", settings_.record->events);
+  }
+  void restore_state(const dem::StateArchive& archive, const std::string& prefix) override {
+    entered_ = archive.get<std::uint8_t>(prefix + "entered");
+    settings_.record->events = archive.get<WaterEntryEvent>(prefix + "events");
+  }
+
  private:
   WaterEntrySettings settings_;
   std::vector<std::uint8_t> entered_;  // per ball: already recorded
@@ -133,6 +143,10 @@ class WaterForces final : public dem::Effect {
   }
 
   double dissipated_energy() const override { return dissipated_; }
+  void save_state(dem::StateArchive& archive, const std::string& prefix) const override { archive.put_value(prefix + "dissipated", dissipated_); }
+  void restore_state(const dem::StateArchive& archive, const std::string& prefix) override {
+    dissipated_ = archive.get_value<double>(prefix + "dissipated");
+  }
 
   double potential_energy(const dem::Particles& p) const override {
     double energy = 0.0;

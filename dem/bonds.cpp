@@ -199,4 +199,50 @@ Vector3 BondEffect::bending_moment(std::size_t bond) const {
   return bending_moment_.empty() ? Vector3::Zero() : bending_moment_[bond];
 }
 
+void BondEffect::save_state(StateArchive& archive, const std::string& prefix) const {
+  archive.put(prefix + "id_a", id_a_);
+  archive.put(prefix + "id_b", id_b_);
+  archive.put(prefix + "index_a", index_a_);
+  archive.put(prefix + "index_b", index_b_);
+  archive.put(prefix + "intact", intact_);
+  archive.put(prefix + "normal_force", normal_force_);
+  archive.put(prefix + "shear_force", shear_force_);
+  archive.put(prefix + "previous_normal", previous_normal_);
+  archive.put(prefix + "disc_radius", disc_radius_);
+  archive.put(prefix + "reference_distance", reference_distance_);
+  archive.put(prefix + "twisting_moment", twisting_moment_);
+  archive.put(prefix + "bending_moment", bending_moment_);
+  archive.put_value(prefix + "last_time", last_time_);
+  archive.put(prefix + "breaks", breaks_);
+  archive.put(prefix + "intact_series", intact_series_);
+  archive.put_value(prefix + "intact_count", static_cast<std::uint64_t>(intact_count_));
+  archive.put_value(prefix + "initial_count", static_cast<std::uint64_t>(initial_count_));
+  archive.put_value(prefix + "dissipated", dissipated_);
+  archive.put_value(prefix + "created", static_cast<std::uint8_t>(created_));
+}
+
+void BondEffect::restore_state(const StateArchive& archive, const std::string& prefix) {
+  id_a_ = archive.get<std::int64_t>(prefix + "id_a");
+  id_b_ = archive.get<std::int64_t>(prefix + "id_b");
+  index_a_ = archive.get<std::int32_t>(prefix + "index_a");
+  index_b_ = archive.get<std::int32_t>(prefix + "index_b");
+  intact_ = archive.get<std::uint8_t>(prefix + "intact");
+  normal_force_ = archive.get<double>(prefix + "normal_force");
+  shear_force_ = archive.get<Vector3>(prefix + "shear_force");
+  previous_normal_ = archive.get<Vector3>(prefix + "previous_normal");
+  disc_radius_ = archive.get<double>(prefix + "disc_radius");
+  reference_distance_ = archive.get<double>(prefix + "reference_distance");
+  twisting_moment_ = archive.get<Vector3>(prefix + "twisting_moment");
+  bending_moment_ = archive.get<Vector3>(prefix + "bending_moment");
+  last_time_ = archive.get_value<double>(prefix + "last_time");
+  breaks_ = archive.get<BondBreak>(prefix + "breaks");
+  intact_series_ = archive.get<IntactCount>(prefix + "intact_series");
+  intact_count_ = archive.get_value<std::uint64_t>(prefix + "intact_count");
+  initial_count_ = archive.get_value<std::uint64_t>(prefix + "initial_count");
+  dissipated_ = archive.get_value<double>(prefix + "dissipated");
+  created_ = archive.get_value<std::uint8_t>(prefix + "created") != 0;
+  rebuild_lookup();
+  ++version_;  // the contact model's view of the excluded pairs is refreshed
+}
+
 }  // namespace talus::dem

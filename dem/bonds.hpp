@@ -105,6 +105,9 @@ class BondEffect : public Effect, public PairExclusion {
   unsigned hooks() const override { return hook_pair_force; }
   std::string dissipation_name() const override { return "bond_breakage"; }
   double dissipated_energy() const override { return dissipated_; }
+  // Checkpoints: every bond column, the break record and the intact series.
+  void save_state(StateArchive& archive, const std::string& prefix) const override;
+  void restore_state(const StateArchive& archive, const std::string& prefix) override;
   void prepare_pairs(const Particles& particles, double time) override;
   void on_permute(const std::vector<std::int32_t>& kept_old_indices) override;
   void add_pair_forces(Particles& particles, double time, double dt) final;

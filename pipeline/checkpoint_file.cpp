@@ -115,6 +115,11 @@ void write_checkpoint(const std::filesystem::path& path, const dem::StateArchive
     write_text_attribute(root.get(), "steps", std::to_string(metadata.steps), partial);
     write_text_attribute(root.get(), "simulated_time_s", std::to_string(metadata.time), partial);
     write_text_attribute(root.get(), "output_lengths", format_lengths(metadata.output_lengths), partial);
+    write_text_attribute(root.get(), "config_path", metadata.config_path, partial);
+    std::string overrides;
+    for (const auto& line : metadata.overrides) overrides += line + '\n';
+    write_text_attribute(root.get(), "overrides", overrides, partial);
+    write_text_attribute(root.get(), "scenario", metadata.scenario, partial);
     Handle links(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
     H5Pset_create_intermediate_group(links.get(), 1);
     Handle state(H5Gcreate2(file.get(), "/state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
@@ -143,6 +148,12 @@ dem::StateArchive read_checkpoint(const std::filesystem::path& path, CheckpointM
   metadata.steps = std::stoull(read_text_attribute(root.get(), "steps", path));
   metadata.time = std::stod(read_text_attribute(root.get(), "simulated_time_s", path));
   metadata.output_lengths = parse_lengths(read_text_attribute(root.get(), "output_lengths", path));
+  metadata.config_path = read_text_attribute(root.get(), "config_path", path);
+  std::istringstream overrides(read_text_attribute(root.get(), "overrides", path));
+  metadata.overrides.clear();
+  for (std::string line; std::getline(overrides, line);)
+    if (!line.empty()) metadata.overrides.push_back(line);
+  metadata.scenario = read_text_attribute(root.get(), "scenario", path);
   dem::StateArchive archive;
   check(H5Lexists(file.get(), "/state", H5P_DEFAULT) > 0, path, "no /state group: not a Talus checkpoint");
   Handle state(H5Gopen2(file.get(), "/state", H5P_DEFAULT), H5Gclose);

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <vector>
 
 namespace talus::pipeline {
 
@@ -22,6 +23,9 @@ struct CheckpointMetadata {
   std::uint64_t steps = 0;     // engine steps done
   double time = 0;             // s, simulated
   std::map<std::string, std::uint64_t> output_lengths;  // bytes of each growing output file at the checkpoint
+  std::string config_path;                 // the scene file, absolute
+  std::vector<std::string> overrides;      // the --set overrides of the run (output.directory included)
+  std::string scenario;                    // empty: the base scene
 };
 
 void write_checkpoint(const std::filesystem::path& path, const dem::StateArchive& archive, const CheckpointMetadata& metadata);

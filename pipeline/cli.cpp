@@ -32,6 +32,7 @@ struct Arguments {
   int threads = 0;
   int jobs = 0;
   std::string scenario;  // empty: every [[scenario]] (or the base scene when there are none)
+  std::string resume;    // talus run --resume RUN_DIR
   bool print_schema = false;
   std::vector<std::string> report_runs;
   std::string report_output;
@@ -55,6 +56,13 @@ std::optional<std::string> selected_scenario(const Arguments& arguments) {
 }
 
 int command_run(const Arguments& arguments) {
+  if (!arguments.resume.empty()) {
+    if (!arguments.config.empty() || !arguments.overrides.empty() || !arguments.scenario.empty() || arguments.threads != 0)
+      throw InputError("talus run --resume RUN_DIR takes the scene, overrides, scenario and threads from the checkpoint: give no others");
+    resume_run(arguments.resume);
+    return 0;
+  }
+  if (arguments.config.empty()) throw InputError("talus run: give a scene file (CONFIG), or --resume RUN_DIR");
   auto overrides = arguments.overrides;
   if (!arguments.run_directory.empty()) {
     overrides.push_back("output.directory=" + schema::toml_string(arguments.run_directory));
@@ -68,7 +76,7 @@ int command_run(const Arguments& arguments) {
   if (!config.scenario && !config.scenario_names.empty())  // every scenario, each in its own process
     return run_scenarios({arguments.config, arguments.overrides, run_directory, arguments.threads, arguments.jobs, {}});
   // run_scene writes resolved_config.toml (config.resolved_toml) first thing.
-  run_scene(config, RunOptions{arguments.config, run_directory.string(), arguments.threads});
+  run_scene(config, RunOptions{arguments.config, run_directory.string(), arguments.threads, overrides});
   return 0;
 }
 
@@ -142,7 +150,9 @@ std::string benchmark_list() {
 
 void define_commands(CLI::App& app, Arguments& arguments) {
   auto* run = app.add_subcommand("run", "Validate a scene file and run it, writing the run directory");
-  run->add_option("CONFIG", arguments.config, "Scene file (TOML)")->required();
+  run->add_option("CONFIG", arguments.config, "Scene file (TOML)");
+  run->add_option("--resume", arguments.resume,
+                  "Continue the interrupted run in RUN_DIR from its checkpoint.h5 (same scene, overrides and threads)");
   run->add_option("-o,--output", arguments.run_directory, "Run directory (default: the scene's output.directory)");
   add_scene_options(*run, arguments);
   run->add_option("--threads", arguments.threads, "Worker threads (0: OpenMP's default; with scenarios: cores / scenarios run at once)")
@@ -211,6 +221,9 @@ int run_command_line(int argc, char** argv) {
   } catch (const InputError& error) {
     spdlog::error("{}", error.what());
     return 2;
+  } catch (const RunInterrupted& interrupted) {  // the checkpoint is written: 128 + signal, as a shell reports it
+    spdlog::warn("{}", interrupted.what());
+    return 128 + interrupted.signal_number();
   } catch (const PlotError& error) {  // gnuplot missing or failing: not bad input
     spdlog::error("{}", error.what());
     return 1;

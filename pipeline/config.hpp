@@ -38,6 +38,7 @@ struct OutputConfig {
   double energy_interval = 0.01;     // s, 0 = off
   double snapshot_interval = 1.0;    // s, 0 = off
   double deposit_cell_size = 0.0;    // m, 0 = the largest ball diameter
+  double checkpoint_interval = 0.0;  // s, 0 = only when interrupted
 };
 
 // When the run-out ends before the duration (see [stop] in configs/README.md).

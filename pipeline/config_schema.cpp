@@ -77,6 +77,11 @@ std::vector<TableSpec> general_tables() {
                  .minimum = at_least(0),
                  .doc = "Interval between ball snapshots in snapshots.h5 (positions, radii, velocities, ids; "
                         "snapshots.xdmf opens them in ParaView); 0 = off."},
+                {.name = "checkpoint_interval", .type = Float, .unit = "s", .default_value = 0.0,
+                 .minimum = at_least(0),
+                 .doc = "Simulated time between checkpoints (checkpoint.h5 in the run directory, replaced "
+                        "atomically each time); 0: only when the run is interrupted (Ctrl-C, SIGTERM). "
+                        "`talus run --resume RUN_DIR` continues from the last one."},
                 {.name = "deposit_cell_size", .type = Float, .unit = "m", .default_value = 0.0,
                  .minimum = at_least(0),
                  .doc = "Cell size of the grid on which summary.json's deposit_area_m2 counts the cells holding "

@@ -13,6 +13,7 @@
 #include "pipeline/config.hpp"
 #include "pipeline/run_contribution.hpp"
 #include "pipeline/run_outputs.hpp"
+#include "pipeline/run_interruption.hpp"
 #include "pipeline/run_progress.hpp"
 #include "pipeline/run_statistics.hpp"
 #include "pipeline/scene_builder.hpp"
@@ -24,6 +25,8 @@
 #include <spdlog/spdlog.h>
 
 #include <cctype>
+#include <csignal>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <unistd.h>
@@ -57,8 +60,8 @@ struct RunLoggers {
   std::shared_ptr<spdlog::logger> file_only;  // run.log
 };
 
-RunLoggers run_loggers(const std::filesystem::path& log_file) {
-  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file.string(), true);
+RunLoggers run_loggers(const std::filesystem::path& log_file, bool append) {
+  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>(log_file.string(), !append);
   auto both = std::make_shared<spdlog::logger>("run", spdlog::default_logger()->sinks().begin(), spdlog::default_logger()->sinks().end());
   both->sinks().push_back(file_sink);
   auto file_only = std::make_shared<spdlog::logger>("run-file", file_sink);
@@ -69,26 +72,38 @@ RunLoggers run_loggers(const std::filesystem::path& log_file) {
 // Everything recorded during one run-out, from the first to the last step.
 class RunRecorder {
  public:
+  // `resume`: null for a new run; else the checkpoint to continue from (the
+  // engine, the rest record, the output clocks and the files' lengths).
   RunRecorder(const SceneConfig& config, const std::filesystem::path& directory, dem::Simulation& sim, std::optional<WaterCoupling> water,
-              const RunLoggers& logs)
-      : config_(config), directory_(directory), sim_(sim), outputs_(directory, config.output.trajectory_interval > 0.0),
+              const RunLoggers& logs, const RunOptions& options, const ResumePoint* resume)
+      : config_(config), options_(options), directory_(directory), sim_(sim),
+        outputs_(resume ? RunOutputs(directory, config.output.trajectory_interval > 0.0, resume->metadata.output_lengths)
+                        : RunOutputs(directory, config.output.trajectory_interval > 0.0)),
         energy_clock_{config.output.energy_interval}, trajectory_clock_{config.output.trajectory_interval},
-        snapshot_clock_{config.output.snapshot_interval}, contributions_(make_run_contributions(config, sim, std::move(water))),
+        snapshot_clock_{config.output.snapshot_interval}, checkpoint_clock_{config.output.checkpoint_interval},
+        contributions_(make_run_contributions(config, sim, std::move(water))),
         tracker_(sim.particles(), config.stop.rest_speed, config.stop.rest_time, water_test()),
         progress_(config.time.duration, isatty(STDERR_FILENO) != 0, isatty(STDERR_FILENO) ? logs.file_only : logs.both) {
-    if (config.output.snapshot_interval > 0.0) snapshots_ = std::make_unique<SnapshotWriter>(directory);
     for (const dem::Wall& wall : sim.walls())  // balls at rest before a gate opens have not finished
       if (std::isfinite(wall.removal_time)) earliest_stop_ = std::max(earliest_stop_, wall.removal_time);
+    if (resume) {
+      restore(*resume);
+      return;
+    }
+    if (config.output.snapshot_interval > 0.0) snapshots_ = std::make_unique<SnapshotWriter>(directory);
     initial_energy_ = sim.energy().total();
     record();
     peak_speed_ = tracker_.update(sim.particles(), sim.time()).max_speed;
+    checkpoint_clock_.due(sim.time());  // not at t = 0
   }
 
   // Steps to the stop criterion or the duration; returns the stop reason.
   std::string run() {
     const auto steps = static_cast<std::uint64_t>(std::ceil(config_.time.duration / sim_.time_step() - 1e-9));
     start_ = Clock::now();
-    for (std::uint64_t s = 0; s < steps; ++s) {
+    const char* test_interrupt = std::getenv("TALUS_TEST_INTERRUPT_AT_STEP");  // tests: as if SIGTERM came after that step
+    const std::uint64_t interrupt_step = test_interrupt ? std::strtoull(test_interrupt, nullptr, 10) : 0;
+    for (std::uint64_t s = sim_.step_count(); s < steps; ++s) {
       const bool energy_due = energy_clock_.interval > 0.0 && sim_.time() + sim_.time_step() + 1e-12 >= energy_clock_.next;
       sim_.step(energy_due);
       for (auto& contribution : contributions_) contribution->after_step(sim_);
@@ -96,6 +111,15 @@ class RunRecorder {
       peak_speed_ = std::max(peak_speed_, state.max_speed);
       record();
       progress_.update(sim_.time(), s + 1);
+      if (interrupt_step != 0 && s + 1 == interrupt_step) simulate_interrupt(SIGTERM);
+      if (checkpoint_clock_.due(sim_.time())) write_checkpoint_file();
+      if (const int signal_number = interrupt_signal()) {
+        write_checkpoint_file();
+        throw RunInterrupted(signal_number, fmt::format("interrupted by signal {} at t = {:.6g} s (step {}): checkpoint written to {}; "
+                                                        "continue with: talus run --resume {}",
+                                                        signal_number, sim_.time(), sim_.step_count(),
+                                                        (directory_ / checkpoint_file_name).string(), directory_.string()));
+      }
       if (sim_.time() < earliest_stop_) continue;
       if (auto reason = stop_reason(state, config_.stop.when_settled)) return finish_stepping(*reason);
     }
@@ -123,6 +147,51 @@ class RunRecorder {
         if (contribution->entered_water(id)) return true;
       return false;
     };
+  }
+
+  // The checkpoint: the engine's state and the recorder's, the growing files' lengths.
+  void write_checkpoint_file() {
+    dem::StateArchive archive;
+    sim_.save_state(archive);
+    tracker_.save_state(archive);
+    archive.put_value("run/energy_next", energy_clock_.next);
+    archive.put_value("run/trajectory_next", trajectory_clock_.next);
+    archive.put_value("run/snapshot_next", snapshot_clock_.next);
+    archive.put_value("run/checkpoint_next", checkpoint_clock_.next);
+    archive.put_value("run/peak_speed", peak_speed_);
+    archive.put_value("run/initial_energy", initial_energy_);
+    std::vector<double> snapshot_times;
+    std::vector<std::uint64_t> snapshot_counts;
+    if (snapshots_) snapshots_->flush(snapshot_times, snapshot_counts);
+    archive.put("run/snapshot_times", snapshot_times);
+    archive.put("run/snapshot_counts", snapshot_counts);
+    CheckpointMetadata metadata;
+    metadata.config_hash = scene_fingerprint(config_.resolved_toml);
+    metadata.talus_version = TALUS_VERSION;
+    metadata.threads = options_.threads;
+    metadata.steps = sim_.step_count();
+    metadata.time = sim_.time();
+    metadata.config_path = std::filesystem::absolute(options_.config_path).string();
+    metadata.overrides = options_.overrides;
+    metadata.scenario = config_.scenario.value_or("");
+    outputs_.record_lengths(metadata.output_lengths);
+    write_checkpoint(directory_ / checkpoint_file_name, archive, metadata);
+  }
+
+  void restore(const ResumePoint& resume) {
+    const dem::StateArchive& archive = resume.archive;
+    sim_.restore_state(archive);
+    tracker_.restore_state(archive);
+    energy_clock_.next = archive.get_value<double>("run/energy_next");
+    trajectory_clock_.next = archive.get_value<double>("run/trajectory_next");
+    snapshot_clock_.next = archive.get_value<double>("run/snapshot_next");
+    checkpoint_clock_.next = archive.get_value<double>("run/checkpoint_next");
+    peak_speed_ = archive.get_value<double>("run/peak_speed");
+    initial_energy_ = archive.get_value<double>("run/initial_energy");
+    if (config_.output.snapshot_interval > 0.0)
+      snapshots_ = std::make_unique<SnapshotWriter>(directory_, archive.get<double>("run/snapshot_times"),
+                                                    archive.get<std::uint64_t>("run/snapshot_counts"));
+    for (auto& contribution : contributions_) contribution->after_step(sim_);  // catch up with the restored records
   }
 
   void record() {
@@ -187,10 +256,11 @@ class RunRecorder {
   }
 
   const SceneConfig& config_;
+  const RunOptions& options_;
   std::filesystem::path directory_;
   dem::Simulation& sim_;
   RunOutputs outputs_;
-  IntervalClock energy_clock_, trajectory_clock_, snapshot_clock_;
+  IntervalClock energy_clock_, trajectory_clock_, snapshot_clock_, checkpoint_clock_;
   std::vector<std::unique_ptr<RunContribution>> contributions_;
   RestTracker tracker_;
   ProgressReporter progress_;
@@ -202,12 +272,16 @@ class RunRecorder {
 
 }  // namespace
 
-void run_scene(const SceneConfig& config, const RunOptions& options) {
+void run_scene(const SceneConfig& config, const RunOptions& options, const ResumePoint* resume) {
   const std::filesystem::path directory = options.run_directory.empty() ? config.output.directory : std::filesystem::path(options.run_directory);
   std::filesystem::create_directories(directory);
   write_file_atomically(directory / "resolved_config.toml", config.resolved_toml);
   const auto log_partial = directory / "run.log.partial";
-  RunLoggers logs = run_loggers(log_partial);
+  RunLoggers logs = run_loggers(log_partial, resume != nullptr);
+  struct InterruptScope {  // Ctrl-C and SIGTERM: checkpoint and stop at the end of the step
+    InterruptScope() { install_interrupt_handlers(); }
+    ~InterruptScope() { restore_interrupt_handlers(); }
+  } interrupt_scope;
   auto& log = logs.both;
   // Stages log through the default logger: during the run it also writes run.log.
   struct DefaultLoggerScope {
@@ -229,13 +303,35 @@ void run_scene(const SceneConfig& config, const RunOptions& options) {
 
   for (const dem::Wall& wall : sim.walls())  // the wall meshes, for ParaView and MeshLab
     if (wall.kind == dem::Wall::Kind::mesh) mesh::write_ply(wall.mesh->mesh(), (directory / (file_name_of(wall.name) + ".ply")).string());
-  RunRecorder recorder(config, directory, sim, std::move(water), logs);
+  if (resume)
+    log->info("resuming from {} at t = {:.6g} s (step {}), {} thread(s)", (directory / checkpoint_file_name).string(), resume->metadata.time,
+              resume->metadata.steps, resume->metadata.threads);
+  RunRecorder recorder(config, directory, sim, std::move(water), logs, options, resume);
   const std::string reason = recorder.run();
   recorder.finish(reason, *log);
+  std::error_code ignored;
+  std::filesystem::remove(directory / checkpoint_file_name, ignored);  // the run is complete: nothing to resume
   log->flush();
   logs = {};
   log.reset();
   std::filesystem::rename(log_partial, directory / "run.log");
+}
+
+void resume_run(const std::string& run_directory) {
+  ResumePoint resume;
+  resume.archive = read_checkpoint(std::filesystem::path(run_directory) / checkpoint_file_name, resume.metadata);
+  const CheckpointMetadata& m = resume.metadata;
+  const SceneConfig config =
+      load_scene_config(m.config_path, m.overrides, m.scenario.empty() ? std::nullopt : std::optional<std::string>(m.scenario));
+  if (scene_fingerprint(config.resolved_toml) != m.config_hash)
+    throw InputError(fmt::format("cannot resume {}: its checkpoint was written by another config (the scene {} with its overrides "
+                                 "no longer resolves to the same scene: fingerprint {} against the checkpoint's {})",
+                                 run_directory, m.config_path, scene_fingerprint(config.resolved_toml), m.config_hash));
+  if (m.talus_version != TALUS_VERSION)
+    throw InputError(fmt::format("cannot resume {}: its checkpoint was written by talus {}, this is {}", run_directory, m.talus_version,
+                                 TALUS_VERSION));
+  RunOptions options{m.config_path, run_directory, m.threads, m.overrides};
+  run_scene(config, options, &resume);
 }
 
 }  // namespace talus::pipeline

@@ -1,11 +1,14 @@
 // See run_interruption.hpp. The handler only stores the signal number in a
-// lock-free atomic (all a signal handler may safely do) and re-arms the
-// default action, so that a second Ctrl-C ends a run that is stuck.
+// lock-free atomic (all a signal handler may safely do). A repeated SIGTERM is
+// ignored: `timeout`, systemd and container runtimes send it to the process and
+// to its process group, i.e. twice, and the checkpoint must still be written. A
+// second Ctrl-C (SIGINT) ends a run that is stuck at once (_exit, 130).
 #include "pipeline/run_interruption.hpp"
 
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <unistd.h>
 
 namespace talus::pipeline {
 
@@ -17,8 +20,9 @@ struct sigaction previous_interrupt, previous_terminate;
 bool installed = false;
 
 extern "C" void on_signal(int signal_number) {
-  received_signal.store(signal_number);
-  std::signal(signal_number, SIG_DFL);
+  const int earlier = received_signal.exchange(signal_number);
+  if (earlier == SIGINT && signal_number == SIGINT) _exit(128 + SIGINT);
+  if (earlier != 0) received_signal.store(earlier);  // the first signal is the one reported
 }
 
 }  // namespace

@@ -1,6 +1,6 @@
 // Interrupted runs: Ctrl-C (SIGINT) or SIGTERM asks the run loop to stop at
 // the end of the current step, write a checkpoint and exit cleanly (a second
-// signal kills at once, the default action). Also the fingerprint that ties a
+// Ctrl-C exits at once; a repeated SIGTERM is ignored). Also the fingerprint that ties a
 // checkpoint to its scene, so a checkpoint from another config is refused.
 #pragma once
 

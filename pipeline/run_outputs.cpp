@@ -4,6 +4,8 @@
 
 #include "dem/bonds.hpp"
 
+#include "pipeline/errors.hpp"
+
 #include <fmt/format.h>
 
 namespace talus::pipeline {
@@ -14,6 +16,29 @@ RunOutputs::RunOutputs(const std::filesystem::path& run_directory, bool trajecto
     trajectories_ = std::make_unique<AtomicFile>(run_directory / "trajectories.csv");
     trajectories_->stream() << "time_s,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,spin_x_rad_s,spin_y_rad_s,spin_z_rad_s,radius_m,contacts\n";
   }
+}
+
+namespace {
+std::uint64_t length_of(const std::map<std::string, std::uint64_t>& lengths, const std::string& file) {
+  const auto it = lengths.find(file);
+  if (it == lengths.end()) throw InputError("the checkpoint does not record the length of " + file);
+  return it->second;
+}
+}  // namespace
+
+RunOutputs::RunOutputs(const std::filesystem::path& run_directory, bool trajectories,
+                       const std::map<std::string, std::uint64_t>& lengths)
+    : directory_(run_directory),
+      energy_(run_directory / "energy.csv", AtomicFile::ResumeAt{length_of(lengths, "energy.csv")}),
+      energy_header_written_(length_of(lengths, "energy.csv") > 0) {
+  if (trajectories)
+    trajectories_ = std::make_unique<AtomicFile>(run_directory / "trajectories.csv",
+                                                 AtomicFile::ResumeAt{length_of(lengths, "trajectories.csv")});
+}
+
+void RunOutputs::record_lengths(std::map<std::string, std::uint64_t>& lengths) {
+  lengths["energy.csv"] = energy_.flushed_length();
+  if (trajectories_) lengths["trajectories.csv"] = trajectories_->flushed_length();
 }
 
 void RunOutputs::write_energy(const dem::Simulation& simulation) {

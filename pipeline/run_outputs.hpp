@@ -11,6 +11,7 @@
 #include "pipeline/run_statistics.hpp"
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -19,6 +20,10 @@ namespace talus::pipeline {
 class RunOutputs {
  public:
   RunOutputs(const std::filesystem::path& run_directory, bool trajectories);
+  // Resuming from a checkpoint: the growing files' .partial versions reopened at
+  // the lengths the checkpoint recorded (record_lengths) and appended to.
+  RunOutputs(const std::filesystem::path& run_directory, bool trajectories, const std::map<std::string, std::uint64_t>& lengths);
+  void record_lengths(std::map<std::string, std::uint64_t>& lengths);
   void write_energy(const dem::Simulation& simulation);
   void write_trajectories(const dem::Simulation& simulation);
   // Writes removed_balls.csv and summary.json (from the given JSON text), then renames everything.

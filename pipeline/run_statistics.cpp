@@ -1,6 +1,8 @@
 // Rest tracking, the stop rule and the run-out figures (see run_statistics.hpp).
 #include "pipeline/run_statistics.hpp"
 
+#include "pipeline/errors.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -175,6 +177,20 @@ RunoutFigures runout_figures(const std::vector<BallOutcome>& balls, double cell_
   figures.deposit_cell_size = cell_size > 0.0 ? cell_size : 2.0 * largest_radius;
   if (figures.deposit_cell_size > 0.0) figures.deposit_area = deposit_area(balls, figures.deposit_cell_size);
   return figures;
+}
+
+void RestTracker::save_state(dem::StateArchive& archive) const {
+  archive.put("run/rest_since", rest_since_);
+  archive.put("run/water_time", water_time_);
+  archive.put_value("run/tracker_time", time_);
+}
+
+void RestTracker::restore_state(const dem::StateArchive& archive) {
+  rest_since_ = archive.get<double>("run/rest_since");
+  water_time_ = archive.get<double>("run/water_time");
+  time_ = archive.get_value<double>("run/tracker_time");
+  if (rest_since_.size() != start_.size() || water_time_.size() != start_.size())
+    throw InputError("the checkpoint's rest record does not fit this scene's balls");
 }
 
 }  // namespace talus::pipeline

@@ -53,6 +53,9 @@ class RestTracker {
   // Every ball's outcome at `time`, the removed ones from the simulation's record.
   std::vector<BallOutcome> outcomes(const dem::Simulation& simulation) const;
   double total_mass() const { return total_mass_; }  // kg
+  // Checkpoints: what update() changes (the rest and water times, the clock).
+  void save_state(dem::StateArchive& archive) const;
+  void restore_state(const dem::StateArchive& archive);
 
  private:
   double rest_speed_, rest_time_;

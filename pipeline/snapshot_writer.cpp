@@ -37,6 +37,30 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& run_directory) : dir
   if (file_ < 0) throw InputError(fmt::format("cannot create {}", partial));
 }
 
+SnapshotWriter::SnapshotWriter(const std::filesystem::path& run_directory, const std::vector<double>& times,
+                               const std::vector<std::uint64_t>& counts)
+    : directory_(run_directory) {
+  const auto partial = (directory_ / file_name).string() + ".partial";
+  file_ = H5Fopen(partial.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file_ < 0) throw InputError(fmt::format("cannot resume: cannot open {} (the checkpoint's snapshots)", partial));
+  for (std::size_t k = 0; k < times.size(); ++k) snapshots_.push_back({fmt::format("/snapshot_{:06d}", k), times[k], counts.at(k)});
+  for (std::size_t k = times.size();; ++k) {  // written after the checkpoint: the resumed run writes them again
+    const std::string group = fmt::format("/snapshot_{:06d}", k);
+    if (H5Lexists(file_, group.c_str(), H5P_DEFAULT) <= 0) break;
+    check(H5Ldelete(file_, group.c_str(), H5P_DEFAULT), "removing " + group);
+  }
+}
+
+void SnapshotWriter::flush(std::vector<double>& times, std::vector<std::uint64_t>& counts) const {
+  if (file_ >= 0) check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+  times.clear();
+  counts.clear();
+  for (const Snapshot& s : snapshots_) {
+    times.push_back(s.time);
+    counts.push_back(s.ball_count);
+  }
+}
+
 SnapshotWriter::~SnapshotWriter() { close(); }
 
 void SnapshotWriter::close() {

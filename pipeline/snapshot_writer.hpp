@@ -27,6 +27,12 @@ class SnapshotWriter {
   SnapshotWriter(const SnapshotWriter&) = delete;
   SnapshotWriter& operator=(const SnapshotWriter&) = delete;
 
+  // Resuming from a checkpoint: reopens snapshots.h5.partial, keeps the first
+  // `times.size()` snapshots (those before the checkpoint) and drops later ones.
+  SnapshotWriter(const std::filesystem::path& run_directory, const std::vector<double>& times, const std::vector<std::uint64_t>& counts);
+  // For a checkpoint: flushes the file; the times and ball counts written so far.
+  void flush(std::vector<double>& times, std::vector<std::uint64_t>& counts) const;
+
   void write(const dem::Particles& particles, double time);  // time in s
   void commit();
   std::size_t snapshot_count() const { return snapshots_.size(); }
