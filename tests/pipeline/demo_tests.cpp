@@ -34,7 +34,8 @@ TEST_CASE("configs/demo.toml validates and a shortened run of it completes", "[s
   const auto summary = nlohmann::json::parse(stream);
   CHECK(summary["ball_count"] == 2500);
   CHECK(summary["scenario"] == "bonded");
-  CHECK(summary["intact_bonds_start"].get<int>() > 2500);  // bonds at the contacts of the packed mass
+  // Bonds at the contacts of the packed mass: with the shortened settling about 0.6 per ball (4766, 1.9 per ball, fully settled).
+  CHECK(summary["intact_bonds_start"].get<int>() > 1000);
   CHECK(summary["max_ball_speed_m_s"].get<double>() > 1.0);  // the released mass is moving after 3 s
   CHECK(xdmf_problems(run_directory / "snapshots.xdmf").empty());
 }
