@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <set>
 
 using namespace talus::dem;
@@ -184,12 +185,19 @@ TEST_CASE("polydisperse neighbour search cost grows linearly: 20k vs 40k balls o
   ThreadCountGuard guard;
   omp_set_num_threads(1);  // time the algorithm, not the scheduler
   const Particles small_set = polydisperse(20000, 0.05, 0.3, 41, true), large_set = polydisperse(40000, 0.05, 0.3, 43, true);
-  auto time_rebuild = [](const Particles& p, std::size_t& pairs) {
+  // The thread's CPU time, not wall time: a machine loaded by other work preempts the test but
+  // does not add CPU time to it (wall time failed this check at load 5 on 2 cores).
+  auto thread_seconds = [] {
+    timespec now{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+  };
+  auto time_rebuild = [&](const Particles& p, std::size_t& pairs) {
     NeighbourSearch search(0.05);
-    const auto start = std::chrono::steady_clock::now();
+    const double start = thread_seconds();
     search.rebuild(p, {});
     pairs = search.pair_count();
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return thread_seconds() - start;
   };
   double best_small = 1e9, best_large = 1e9;
   std::size_t pairs_small = 0, pairs_large = 0;
