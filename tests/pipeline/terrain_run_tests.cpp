@@ -17,6 +17,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -298,7 +299,10 @@ TEST_CASE("a tiny terrain scene runs end to end and every file of its run direct
   ScratchDirectory scratch;
   write_slope_rasters(scratch);
   const auto run_directory = scratch.path() / "run";
-  const auto scene_file = scratch.write("scene.toml", scene_text(run_directory) + "[water]\nlevel = 10.0\n");
+  const auto scene_file = scratch.write("scene.toml", scene_text(run_directory) + "[water]\nlevel = 10.0\n"
+                                                     "[effects.water]\ndtopo = true\n"
+                                                     "[effects.bonds]\n[effects.bonds.contact]\ntensile_strength = 1e5\n"
+                                                     "shear_strength = 1e5\n");
   const auto start = std::chrono::steady_clock::now();
   const auto result = talus::pipeline::testing::run_talus("run '" + scene_file.string() + "' --threads 1 --set output.snapshot_interval=0.5");
   INFO(result.output);
@@ -320,7 +324,8 @@ TEST_CASE("a tiny terrain scene runs end to end and every file of its run direct
   }
   CHECK(summary["travel_angle_mass_centre_deg"].get<double>() > 0.0);  // it moved down the slope
   CHECK(summary["travel_angle_mass_centre_deg"].get<double>() < 90.0);
-  for (const char* csv : {"energy.csv", "trajectories.csv", "removed_balls.csv", "final_balls.csv"}) {
+  for (const char* csv : {"energy.csv", "trajectories.csv", "removed_balls.csv", "final_balls.csv", "water_entry_events.csv",
+                          "water_entry_series.csv", "bond_breaks.csv", "bonds_intact.csv"}) {
     INFO(csv);
     read_consistent_csv(run_directory / csv);
   }
@@ -332,11 +337,20 @@ TEST_CASE("a tiny terrain scene runs end to end and every file of its run direct
   CHECK_THAT(mass, Catch::Matchers::WithinRel(summary["total_mass_kg"].get<double>(), 1e-12));
   CHECK(talus::mesh::read_triangle_mesh((run_directory / "sliding_surface.ply").string()).triangle_count() > 0);
   CHECK(h5dump_exit_code(run_directory / "snapshots.h5") == 0);
+  const std::string ncdump = "ncdump -h '" + (run_directory / "water_entry.nc").string() + "' > /dev/null 2>&1";
+  CHECK(std::system(ncdump.c_str()) == 0);
+  std::ifstream dtopo(run_directory / "water_entry.dtopo");  // GeoClaw dtopo type 3: nine "value name" header lines
+  std::string name[3];
+  int mx = 0, my = 0, mt = 0;
+  dtopo >> mx >> name[0] >> my >> name[1] >> mt >> name[2];
+  CHECK((name[0] == "mx" && name[1] == "my" && name[2] == "mt"));
+  CHECK((mx > 0 && my > 0 && mt > 0));
   CHECK(xdmf_problems(run_directory / "snapshots.xdmf").empty());
   CHECK(h5_doubles(run_directory / "snapshots.h5", "/time_s") == xdmf_times(run_directory / "snapshots.xdmf"));
   const std::set<std::string> known{"resolved_config.toml", "run.log", "summary.json", "energy.csv", "trajectories.csv",
                                     "removed_balls.csv", "final_balls.csv", "sliding_surface.ply", "snapshots.h5",
-                                    "snapshots.xdmf"};
+                                    "snapshots.xdmf", "water_entry.nc", "water_entry.dtopo", "water_entry_events.csv",
+                                    "water_entry_series.csv", "bond_breaks.csv", "bonds_intact.csv"};
   for (const auto& entry : std::filesystem::directory_iterator(run_directory)) {
     INFO("a run-directory file no check opens: " << entry.path().filename().string());
     CHECK(known.count(entry.path().filename().string()) == 1);
