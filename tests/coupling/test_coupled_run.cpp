@@ -4,6 +4,7 @@
 // files, and the mass entered is the same in the events, the engine's removed
 // balls, the NetCDF grid, the series and summary.json; without a water body
 // nothing of the coupling is constructed or written, and run.log says so.
+#include "support/slope_rasters.hpp"
 #include "dem/effects.hpp"
 #include "mesh/mesh_io.hpp"
 #include "pipeline/config.hpp"
@@ -29,30 +30,9 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
-const std::string utm_33_north_prj =
-    "PROJCS[\"WGS_1984_UTM_Zone_33N\",GEOGCS[\"GCS_WGS_1984\",DATUM[\"D_WGS_1984\","
-    "SPHEROID[\"WGS_1984\",6378137.0,298.257223563]],PRIMEM[\"Greenwich\",0.0],"
-    "UNIT[\"Degree\",0.0174532925199433]],PROJECTION[\"Transverse_Mercator\"],"
-    "PARAMETER[\"False_Easting\",500000.0],PARAMETER[\"False_Northing\",0.0],"
-    "PARAMETER[\"Central_Meridian\",15.0],PARAMETER[\"Scale_Factor\",0.9996],"
-    "PARAMETER[\"Latitude_Of_Origin\",0.0],UNIT[\"Meter\",1.0]]";
-
-constexpr int columns = 48, rows = 24;
-constexpr double cell = 5.0, west = 500000.0, south = 6000000.0;  // m
-
-// z = 0.3 (240 m - x); a detachment up to 8 m deep near the top (as in tests/pipeline/terrain_run_tests.cpp).
-std::string grid(bool detachment, double offset = 0.0) {
-  std::ostringstream text;
-  text << "ncols " << columns << "\nnrows " << rows << "\nxllcorner " << west << "\nyllcorner " << south << "\ncellsize " << cell
-       << "\nNODATA_value -9999\n";
-  for (int row = 0; row < rows; ++row)
-    for (int column = 0; column < columns; ++column) {
-      double z = 0.3 * (columns * cell - (column + 0.5) * cell) + offset;
-      if (detachment && column >= 4 && column < 12 && row >= 8 && row < 16) z -= 12.0 - column;
-      text << z << (column + 1 < columns ? " " : "\n");
-    }
-  return text.str();
-}
+using talus::test::utm_33_north_prj;
+constexpr int columns = talus::test::slope_columns, rows = talus::test::slope_rows;
+constexpr double cell = talus::test::slope_cell, west = talus::test::slope_west, south = talus::test::slope_south;  // m
 
 std::string scene_text(const std::string& run_directory, const std::string& water) {
   return R"(
@@ -89,9 +69,9 @@ ball_count = 12
 
 std::filesystem::path run(const talus::test::ScratchDirectory& scratch, const std::string& water,
                           const std::vector<std::string>& overrides = {}) {
-  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.asc", talus::test::slope_grid(false));
   scratch.write("terrain.prj", utm_33_north_prj);
-  scratch.write("detachment.asc", grid(true));
+  scratch.write("detachment.asc", talus::test::slope_grid(true));
   scratch.write("detachment.prj", utm_33_north_prj);
   const std::filesystem::path directory = scratch.file("run");
   const std::string scene = scratch.write("scene.toml", scene_text(directory.string(), water));
@@ -256,7 +236,7 @@ radius = 0.5
 
 TEST_CASE("under the water the sliding surface is the bathymetry raster where [water] gives one", "[fast][coupled_run]") {
   talus::test::ScratchDirectory scratch("bathymetry");
-  scratch.write("bathymetry.asc", grid(false, -5.0));  // the bed 5 m below the DTM
+  scratch.write("bathymetry.asc", talus::test::slope_grid(false, -5.0));  // the bed 5 m below the DTM
   scratch.write("bathymetry.prj", utm_33_north_prj);
   const auto directory = run(scratch, "[water]\nlevel = 40.0\nbathymetry = \"bathymetry.asc\"\n", {"time.duration=0.1"});
   const auto surface = talus::mesh::read_triangle_mesh((directory / "sliding_surface.ply").string());

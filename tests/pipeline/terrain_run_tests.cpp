@@ -3,6 +3,7 @@
 // release -> run-out. The released mass must slide downslope; the stage
 // cache reuses the mesh and the packing when only run-out parameters change;
 // every file of the run directory opens with its own tool.
+#include "support/slope_rasters.hpp"
 #include "mesh/mesh_io.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/run.hpp"
@@ -27,41 +28,15 @@ using talus::pipeline::testing::ScratchDirectory;
 
 namespace {
 
-const std::string utm_33_north_prj =
-    "PROJCS[\"WGS_1984_UTM_Zone_33N\",GEOGCS[\"GCS_WGS_1984\",DATUM[\"D_WGS_1984\","
-    "SPHEROID[\"WGS_1984\",6378137.0,298.257223563]],PRIMEM[\"Greenwich\",0.0],"
-    "UNIT[\"Degree\",0.0174532925199433]],PROJECTION[\"Transverse_Mercator\"],"
-    "PARAMETER[\"False_Easting\",500000.0],PARAMETER[\"False_Northing\",0.0],"
-    "PARAMETER[\"Central_Meridian\",15.0],PARAMETER[\"Scale_Factor\",0.9996],"
-    "PARAMETER[\"Latitude_Of_Origin\",0.0],UNIT[\"Meter\",1.0]]";
-
-constexpr int columns = 48, rows = 24;
-constexpr double cell = 5.0, west = 500000.0, south = 6000000.0;  // m
-
-// A 30 % slope falling to the east. In a block near the top the detachment
-// lies below it, 8 m deep at the head scarp and daylighting downslope (a 50 %
-// sliding plane), so the released mass can slide out.
-std::string grid(bool detachment, double offset = 0.0) {
-  std::ostringstream text;
-  text << "ncols " << columns << "\nnrows " << rows << "\nxllcorner " << west << "\nyllcorner " << south << "\ncellsize " << cell
-       << "\nNODATA_value -9999\n";
-  for (int row = 0; row < rows; ++row) {
-    for (int column = 0; column < columns; ++column) {
-      const double x = (column + 0.5) * cell;
-      double z = 0.3 * (columns * cell - x) + offset;
-      const bool inside = column >= 4 && column < 12 && row >= 8 && row < 16;
-      if (detachment && inside) z -= 12.0 - column;  // m
-      text << z << (column + 1 < columns ? " " : "\n");
-    }
-  }
-  return text.str();
-}
+using talus::test::utm_33_north_prj;
+constexpr int columns = talus::test::slope_columns, rows = talus::test::slope_rows;
+constexpr double cell = talus::test::slope_cell, west = talus::test::slope_west, south = talus::test::slope_south;  // m
 
 // The terrain and detachment grids with their CRS files, in the scratch folder.
 void write_slope_rasters(const ScratchDirectory& scratch) {
-  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.asc", talus::test::slope_grid(false));
   scratch.write("terrain.prj", utm_33_north_prj);
-  scratch.write("detachment.asc", grid(true));
+  scratch.write("detachment.asc", talus::test::slope_grid(true));
   scratch.write("detachment.prj", utm_33_north_prj);
 }
 
@@ -198,7 +173,7 @@ TEST_CASE("the sliding surface keeps full resolution along the shoreline", "[fas
 
 TEST_CASE("a terrain scene without a detachment is refused naming the key", "[fast][run][terrain]") {
   ScratchDirectory scratch;
-  scratch.write("terrain.asc", grid(false));
+  scratch.write("terrain.asc", talus::test::slope_grid(false));
   scratch.write("terrain.prj", utm_33_north_prj);
   std::string text = scene_text(scratch.path() / "run");
   text.replace(text.find("detachment = \"detachment.asc\"\n"), 30, "");
@@ -288,8 +263,8 @@ TEST_CASE("the sliding-surface mesh is cached: reused for a new friction, re-mes
   CHECK_THAT(run("tolerance", {"terrain.mesh_tolerance=0.05"}),
              !ContainsSubstring("reused the mesh") && ContainsSubstring("reused the packed release"));
   // A new DTM (the slope 1 m higher) re-meshes and re-packs.
-  scratch.write("terrain.asc", grid(false, 1.0));
-  scratch.write("detachment.asc", grid(true, 1.0));
+  scratch.write("terrain.asc", talus::test::slope_grid(false, 1.0));
+  scratch.write("detachment.asc", talus::test::slope_grid(true, 1.0));
   CHECK_THAT(run("dtm", {}), !ContainsSubstring("reused the mesh") && !ContainsSubstring("reused the packed release"));
   CHECK_THAT(run("dtm_again", {}), ContainsSubstring("reused the mesh") && ContainsSubstring("reused the packed release"));
 }
