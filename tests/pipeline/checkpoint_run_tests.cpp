@@ -135,3 +135,28 @@ TEST_CASE("a real SIGTERM to a running talus writes a checkpoint and exits with 
   CHECK(std::filesystem::exists(run_directory / "energy.csv.partial"));
   CHECK_FALSE(std::filesystem::exists(run_directory / "summary.json"));
 }
+
+TEST_CASE("a run killed with SIGKILL resumes from its last periodic checkpoint to the uninterrupted result", "[fast][checkpoint][run]") {
+  ScratchDirectory scratch;
+  const std::string scene = std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml";
+  const std::string options = " --threads 1 --set time.duration=20 --set stop.when_settled=false --set output.checkpoint_interval=0.5";
+  const auto whole = scratch.path() / "whole", killed = scratch.path() / "killed";
+  const auto uninterrupted = run_talus("run '" + scene + "' -o '" + whole.string() + "'" + options);
+  INFO(uninterrupted.output);
+  REQUIRE(uninterrupted.exit_code == 0);
+  // Killed without warning once the first checkpoints exist: no handler runs, the .partial files go on past the checkpoint.
+  const std::string command = "'" + std::string(TALUS_EXECUTABLE) + "' run '" + scene + "' -o '" + killed.string() + "'" + options +
+                              " > /dev/null 2>&1 & pid=$!; while [ ! -e '" + (killed / "checkpoint.h5").string() +
+                              "' ]; do sleep 0.05; done; sleep 0.3; kill -KILL $pid; wait $pid; exit 0";
+  REQUIRE(std::system(command.c_str()) == 0);
+  REQUIRE(std::filesystem::exists(killed / "checkpoint.h5"));
+  REQUIRE_FALSE(std::filesystem::exists(killed / "summary.json"));  // it died before the end
+  const auto continued = run_talus("run --resume '" + killed.string() + "'");
+  INFO(continued.output);
+  REQUIRE(continued.exit_code == 0);
+  for (const char* file : {"energy.csv", "final_balls.csv", "removed_balls.csv", "snapshots.xdmf"}) {
+    INFO(file);
+    CHECK(text_of(killed / file) == text_of(whole / file));
+  }
+  CHECK(summary_without_clock(killed) == summary_without_clock(whole));
+}
