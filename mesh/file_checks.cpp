@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <optional>
 #include <vector>
 
@@ -85,6 +86,40 @@ void check_stl_layout(const std::string& path) {
                          triangle_count, binary_size, file_size));
 }
 
+namespace {
+
+// Plain OFF: every face's vertex indices are whole numbers within the vertex
+// count. CGAL's scanner reads them as numbers and casts a negative one to
+// size_t (undefined behaviour, found by fuzz/fuzz_mesh_read.cpp), so they are
+// checked first. Faces are one per line (colour values may follow the indices).
+template <class NextToken>
+void check_off_faces(const std::string& path, std::ifstream& stream, NextToken& next_token, std::uint64_t vertex_count,
+                     std::uint64_t face_count) {
+  next_token();  // the edge count
+  for (std::uint64_t v = 0; v < 3 * vertex_count; ++v)
+    if (next_token().empty()) fail(path, fmt::format("OFF file ends inside its {} vertices (truncated?)", vertex_count));
+  std::string line;
+  std::getline(stream, line);  // the rest of the last vertex line
+  for (std::uint64_t face = 0; face < face_count;) {
+    if (!std::getline(stream, line)) fail(path, fmt::format("OFF file ends after {} of its {} faces (truncated?)", face, face_count));
+    std::istringstream tokens(line);
+    std::string token;
+    if (!(tokens >> token) || token.front() == '#') continue;
+    const auto corners = parse_count(token);
+    if (!corners) fail(path, fmt::format("OFF face {} starts with '{}', not a corner count", face, token));
+    for (std::uint64_t c = 0; c < *corners; ++c) {
+      std::string corner;
+      const auto index = (tokens >> corner) ? parse_count(corner) : std::nullopt;
+      if (!index || *index >= vertex_count)
+        fail(path, fmt::format("OFF face {} has corner {} '{}', not a vertex index from 0 to {}", face, c, corner,
+                               vertex_count == 0 ? 0 : vertex_count - 1));
+    }
+    ++face;
+  }
+}
+
+}  // namespace
+
 void check_off_header(const std::string& path) {
   std::ifstream stream(path, std::ios::binary);
   const auto next_token = [&stream]() {
@@ -112,6 +147,7 @@ void check_off_header(const std::string& path) {
                            "bytes can hold (truncated?)",
                            *vertex_count, *face_count, file_size));
   }
+  if (keyword == "OFF") check_off_faces(path, stream, next_token, *vertex_count, *face_count);
 }
 
 }  // namespace talus::mesh::detail

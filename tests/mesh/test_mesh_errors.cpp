@@ -105,6 +105,20 @@ TEST_CASE("indices out of range are refused", "[fast]") {
   CHECK_THAT(read_error(path), ContainsSubstring(path) && ContainsSubstring("out of range"));
 }
 
+TEST_CASE("an OFF face with a negative or out-of-range vertex index is refused before CGAL reads it", "[fast]") {
+  const ScratchDirectory directory("mesh-errors");
+  // Found by fuzz/fuzz_mesh_read.cpp (kept in its corpus): "13 0-2 3" made CGAL's scanner cast -2 to
+  // size_t, undefined behaviour under UBSan.
+  const std::string fuzzed = directory.write("fuzzed.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n13 0-2 3\n");
+  CHECK_THAT(read_error(fuzzed), ContainsSubstring(fuzzed) && ContainsSubstring("OFF face 1 has corner 0 '0-2'"));
+  const std::string negative = directory.write("negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n");
+  CHECK_THAT(read_error(negative), ContainsSubstring("OFF face 0 has corner 1 '-1', not a vertex index from 0 to 2"));
+  const std::string beyond = directory.write("beyond.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n");
+  CHECK_THAT(read_error(beyond), ContainsSubstring("OFF face 0 has corner 2 '3'"));
+  const std::string short_file = directory.write("short.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  CHECK_THAT(read_error(short_file), ContainsSubstring("ends after 1 of its 2 faces"));
+}
+
 TEST_CASE("polygons with more than four corners are refused", "[fast]") {
   const ScratchDirectory directory("mesh-errors");
   const std::string path = directory.write("pentagon.off",
