@@ -100,7 +100,8 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
   const std::int32_t* sorted_index = cell_balls_.data();
   const std::int32_t* start = cell_start_.data();
   const double skin = skin_;
-#pragma omp parallel num_threads(threads)
+  std::uint64_t examined = 0;  // candidate balls looked at: the search's work, linear in n when all is well
+#pragma omp parallel num_threads(threads) reduction(+ : examined)
   {
     auto& first = thread_firsts_[static_cast<std::size_t>(omp_get_thread_num())];
     auto& second = thread_seconds_[static_cast<std::size_t>(omp_get_thread_num())];
@@ -120,6 +121,7 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
       for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
         for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
           const std::int32_t row_end = start[grid.flat(hi[0], y, z) + 1];
+          examined += static_cast<std::uint64_t>(row_end - start[grid.flat(lo[0], y, z)]);
           for (std::int32_t k = start[grid.flat(lo[0], y, z)]; k < row_end; ++k) {
             const std::array<double, 4>& b = sorted[k];
             const double rj = b[3];
@@ -137,6 +139,7 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
         }
     }
   }
+  candidate_checks_ = examined;
   auto& firsts = thread_firsts_;
   auto& seconds = thread_seconds_;
   for (int t = 0; t < threads; ++t) {

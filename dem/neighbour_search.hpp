@@ -44,6 +44,8 @@ class NeighbourSearch {
     return {wall_candidates_.data() + wall_offsets_[ball], wall_candidates_.data() + wall_offsets_[ball + 1]};
   }
   std::uint64_t rebuild_count() const { return rebuild_count_; }
+  // Ball pairs examined by the last rebuild (the distance tests of the cell search): its work.
+  std::uint64_t candidate_checks() const { return candidate_checks_; }
 
   // Checkpoints: the lists themselves (not rebuilt on restore, so that the
   // pair order, and with it the summation order, is the one of the run).
@@ -63,6 +65,7 @@ class NeighbourSearch {
   std::vector<std::array<double, 4>> cell_sorted_;              // x, y, z, radius of the balls in cell order
   std::vector<std::vector<std::int32_t>> thread_firsts_, thread_seconds_;  // per-thread pair lists, kept between rebuilds
   std::uint64_t rebuild_count_ = 0;
+  std::uint64_t candidate_checks_ = 0;
 };
 
 }  // namespace talus::dem

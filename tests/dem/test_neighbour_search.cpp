@@ -182,37 +182,35 @@ TEST_CASE("neighbour lists and contact forces are identical for 1 and 2 threads"
 }
 
 TEST_CASE("polydisperse neighbour search cost grows linearly: 20k vs 40k balls of a 10:1 mixture", "[fast][neighbour]") {
+  // The work is counted, not timed (a timed check failed on loaded machines): the pairs the cell
+  // search examines double with the ball count at the same density (quadratic cost would give 4).
   ThreadCountGuard guard;
-  omp_set_num_threads(1);  // time the algorithm, not the scheduler
+  omp_set_num_threads(1);
   const Particles small_set = polydisperse(20000, 0.05, 0.3, 41, true), large_set = polydisperse(40000, 0.05, 0.3, 43, true);
-  // The thread's CPU time, not wall time: a machine loaded by other work preempts the test but
-  // does not add CPU time to it (wall time failed this check at load 5 on 2 cores).
-  auto thread_seconds = [] {
-    timespec now{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-    return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
-  };
-  auto time_rebuild = [&](const Particles& p, std::size_t& pairs) {
+  auto rebuild = [](const Particles& p, std::size_t& pairs, std::uint64_t& examined) {
     NeighbourSearch search(0.05);
-    const double start = thread_seconds();
+    const auto start = std::chrono::steady_clock::now();
     search.rebuild(p, {});
     pairs = search.pair_count();
-    return thread_seconds() - start;
+    examined = search.candidate_checks();
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
-  double best_small = 1e9, best_large = 1e9;
   std::size_t pairs_small = 0, pairs_large = 0;
-  for (int rep = 0; rep < 5; ++rep) {  // interleaved, best of five: robust to a loaded machine
-    best_small = std::min(best_small, time_rebuild(small_set, pairs_small));
-    best_large = std::min(best_large, time_rebuild(large_set, pairs_large));
-  }
-  const double ratio = best_large / best_small;
-  INFO("20k: " << best_small << " s (" << pairs_small << " pairs), 40k: " << best_large << " s (" << pairs_large
-               << " pairs), ratio " << ratio);
-  TALUS_REPORT("neighbour rebuild 20k " << best_small * 1e3 << " ms (" << pairs_small << " pairs), 40k " << best_large * 1e3
-                                        << " ms (" << pairs_large << " pairs), ratio " << ratio);
+  std::uint64_t examined_small = 0, examined_large = 0;
+  const double seconds_small = rebuild(small_set, pairs_small, examined_small);
+  const double seconds_large = rebuild(large_set, pairs_large, examined_large);
+  const double work_ratio = static_cast<double>(examined_large) / static_cast<double>(examined_small);
+  INFO("20k: " << examined_small << " pairs examined, " << pairs_small << " kept; 40k: " << examined_large << " examined, "
+               << pairs_large << " kept; work ratio " << work_ratio);
+  TALUS_REPORT("neighbour rebuild 20k " << seconds_small * 1e3 << " ms, 40k " << seconds_large * 1e3 << " ms (timing for information); "
+                                        << "pairs examined per ball " << static_cast<double>(examined_small) / 20000.0 << " and "
+                                        << static_cast<double>(examined_large) / 40000.0);
   // Pairs per ball stay the same at the same density, so the pair count doubles ...
   CHECK(static_cast<double>(pairs_large) / static_cast<double>(pairs_small) > 1.8);
   CHECK(static_cast<double>(pairs_large) / static_cast<double>(pairs_small) < 2.2);
-  // ... and so does the time (quadratic cost would give 4).
-  CHECK(ratio < 3.0);
+  // ... and so does the work, within 10 % (random sets: the examined count fluctuates a little).
+  CHECK(work_ratio > 1.8);
+  CHECK(work_ratio < 2.2);
+  // Per ball, a bounded number of candidates: the larger balls search only their own reach.
+  CHECK(static_cast<double>(examined_large) / 40000.0 < 50.0);  // measured 12.2
 }
