@@ -50,6 +50,10 @@ void collect_layer_polygons(const std::string& description, const std::string& p
     if (geometry == nullptr) continue;
     const OGRwkbGeometryType type = wkbFlatten(geometry->getGeometryType());
     if (type != wkbPolygon && type != wkbMultiPolygon) continue;
+    if (!geometry->IsValid()) {  // GEOS: a self-intersecting ring would burn an arbitrary area
+      fail(description, path, fmt::format("feature {} of layer '{}' is not a valid polygon (self-intersecting ring or "
+                                          "other invalid geometry){}", feature->GetFID(), layer.GetName(), gdal_message()));
+    }
     std::unique_ptr<OGRGeometry> copy(geometry->clone());
     if (copy->transform(transformation.get()) != OGRERR_NONE) {
       fail(description, path, "a polygon cannot be transformed to the target CRS" + gdal_message());

@@ -199,7 +199,7 @@ Mask water_limit(const WaterRequest& water, const TargetFrame& frame) {
   return limit;
 }
 
-void ingest_water(const WaterRequest& water, const TargetFrame& frame, TerrainInputs& inputs) {
+void ingest_water(const WaterRequest& water, const std::string& terrain_path, const TargetFrame& frame, TerrainInputs& inputs) {
   inputs.water_level = water.level;
   dem::HeightGrid bed = inputs.terrain;
   if (water.bathymetry) {
@@ -213,6 +213,21 @@ void ingest_water(const WaterRequest& water, const TargetFrame& frame, TerrainIn
   inputs.water_mask.assign(bed.cell_count(), 0);
   for (std::size_t cell = 0; cell < bed.elevations.size(); ++cell) {
     inputs.water_mask[cell] = (limit[cell] && bed.elevations[cell] <= water.level) ? 1 : 0;  // false for NaN
+  }
+  // A level over every cell leaves no dry land to release from: a wrong level or vertical datum.
+  double highest = -std::numeric_limits<double>::infinity();
+  bool some_dry = false;
+  for (std::size_t cell = 0; cell < bed.elevations.size(); ++cell) {
+    const double elevation = inputs.terrain.elevations[cell];
+    if (std::isnan(elevation)) continue;
+    highest = std::max(highest, elevation);
+    some_dry = some_dry || inputs.water_mask[cell] == 0;
+  }
+  if (!some_dry) {
+    detail::fail("terrain raster file", terrain_path,
+                 fmt::format("the water level {} m (water.level) is above every cell (the highest is {:.3f} m): no dry land is "
+                             "left; check the level and the vertical datum of the rasters",
+                             water.level, highest));
   }
   inputs.water_bed = std::move(bed);
 }
@@ -233,7 +248,7 @@ TerrainInputs ingest_terrain(const IngestRequest& request) {
                                             request.fill_nodata, inputs.filled_cell_count);
   }
   ingest_release(request, frame, inputs);
-  if (request.water) ingest_water(*request.water, frame, inputs);
+  if (request.water) ingest_water(*request.water, request.terrain, frame, inputs);
   return inputs;
 }
 
