@@ -24,11 +24,13 @@
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <cctype>
 #include <csignal>
 #include <cstdlib>
 #include <chrono>
 #include <cmath>
+#include <iostream>
 #include <unistd.h>
 
 namespace talus::pipeline {
@@ -58,6 +60,13 @@ std::string file_name_of(std::string name) {
 struct RunLoggers {
   std::shared_ptr<spdlog::logger> both;       // console and run.log
   std::shared_ptr<spdlog::logger> file_only;  // run.log
+  std::shared_ptr<std::atomic<bool>> file_failed = std::make_shared<std::atomic<bool>>(false);  // a write to run.log failed
+  std::filesystem::path file;
+  // Flushes run.log.partial; throws InputError naming it when a write to it failed (a full disk).
+  void check_written() const {
+    both->flush();
+    if (*file_failed) throw InputError(fmt::format("writing '{}' failed (disk full?)", file.string()));
+  }
 };
 
 RunLoggers run_loggers(const std::filesystem::path& log_file, bool append) {
@@ -65,8 +74,18 @@ RunLoggers run_loggers(const std::filesystem::path& log_file, bool append) {
   auto both = std::make_shared<spdlog::logger>("run", spdlog::default_logger()->sinks().begin(), spdlog::default_logger()->sinks().end());
   both->sinks().push_back(file_sink);
   auto file_only = std::make_shared<spdlog::logger>("run-file", file_sink);
-  for (auto* logger : {both.get(), file_only.get()}) logger->set_pattern("[%Y-%m-%d %H:%M:%S] %l: %v");
-  return {both, file_only};
+  RunLoggers loggers;
+  loggers.both = both;
+  loggers.file_only = file_only;
+  loggers.file = log_file;
+  for (auto* logger : {both.get(), file_only.get()}) {
+    logger->set_pattern("[%Y-%m-%d %H:%M:%S] %l: %v");
+    // spdlog reports a failed write to its error handler only; remember it, so the run fails before summary.json.
+    logger->set_error_handler([failed = loggers.file_failed](const std::string& message) {
+      if (!failed->exchange(true)) std::cerr << "talus: error: " << message << '\n';
+    });
+  }
+  return loggers;
 }
 
 // Everything recorded during one run-out, from the first to the last step.
@@ -126,17 +145,19 @@ class RunRecorder {
     return finish_stepping("duration");
   }
 
-  void finish(const std::string& reason, spdlog::logger& log) {
+  void finish(const std::string& reason, const RunLoggers& logs) {
+    spdlog::logger& log = *logs.both;
     const std::vector<BallOutcome> outcomes = tracker_.outcomes(sim_);
     write_final_balls(directory_ / "final_balls.csv", outcomes);
     if (snapshots_) snapshots_->commit();
     SummaryFigures figures = base_figures(reason);
     add_runout_figures(outcomes, figures);
     for (auto& contribution : contributions_) contribution->finish(sim_, directory_, figures);
-    outputs_.finish(sim_, figures.json());
     log.info("stopped at t = {:.4g} s ({}): {} steps in {:.3g} s, {} balls removed, {} snapshots; outputs in {}", sim_.time(), reason,
              sim_.step_count(), wall_seconds_, sim_.removed_balls().size(), snapshots_ ? snapshots_->snapshot_count() : 0,
              directory_.string());
+    logs.check_written();  // a run whose log was lost is not complete: no summary.json
+    outputs_.finish(sim_, figures.json());
   }
 
  private:
@@ -308,10 +329,10 @@ void run_scene(const SceneConfig& config, const RunOptions& options, const Resum
               resume->metadata.steps, resume->metadata.threads);
   RunRecorder recorder(config, directory, sim, std::move(water), logs, options, resume);
   const std::string reason = recorder.run();
-  recorder.finish(reason, *log);
+  recorder.finish(reason, logs);
   std::error_code ignored;
   std::filesystem::remove(directory / checkpoint_file_name, ignored);  // the run is complete: nothing to resume
-  log->flush();
+  logs.check_written();
   logs = {};
   log.reset();
   std::filesystem::rename(log_partial, directory / "run.log");
