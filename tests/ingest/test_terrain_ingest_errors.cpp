@@ -266,3 +266,34 @@ TEST_CASE("a DTM whose elevations are declared in feet is refused naming the fil
   request.terrain = in_metres;
   CHECK_NOTHROW(talus::ingest::ingest_terrain(request));
 }
+
+TEST_CASE("a self-intersecting release polygon is refused naming the file and the feature", "[fast]") {
+  const ScratchDirectory directory("ingest-errors");
+  IngestRequest request;
+  request.terrain = write_geotiff(directory.file("terrain.tif"), layout, plane);
+  // A bow tie: its edges cross at (500040, 5000040).
+  const std::vector<std::array<double, 2>> bow_tie{
+      {500020.0, 5000020.0}, {500060.0, 5000060.0}, {500060.0, 5000020.0}, {500020.0, 5000060.0}, {500020.0, 5000020.0}};
+  request.release_polygon = write_polygon(directory.file("bow_tie.gpkg"), "GPKG", utm_33_north, bow_tie);
+  CHECK_THAT(ingest_error(request), ContainsSubstring(*request.release_polygon) && ContainsSubstring("feature 1") &&
+                                        ContainsSubstring("not a valid polygon"));
+  // The same corners in order make a valid square, accepted.
+  request.release_polygon = write_polygon(directory.file("square.gpkg"), "GPKG", utm_33_north,
+                                          talus::test::rectangle(500020.0, 5000020.0, 500060.0, 5000060.0));
+  CHECK_NOTHROW(talus::ingest::ingest_terrain(request));
+}
+
+TEST_CASE("a water level above every terrain cell is refused with the highest elevation", "[fast]") {
+  const ScratchDirectory directory("ingest-errors");
+  IngestRequest request;
+  request.terrain = write_geotiff(directory.file("terrain.tif"), layout, plane);
+  // The plane's highest cell centre: x 500099, y 5000079 m, 100 + 0.5 * 99 + 0.2 * 79 = 165.3 m.
+  request.water.emplace().level = 165.4;  // m
+  CHECK_THAT(ingest_error(request), ContainsSubstring(request.terrain) && ContainsSubstring("above every cell") &&
+                                        ContainsSubstring("165.300 m"));
+  request.water->level = 165.2;  // m: one cell stays dry
+  const TerrainInputs inputs = talus::ingest::ingest_terrain(request);
+  std::size_t wet = 0;
+  for (const auto cell : inputs.water_mask) wet += cell;
+  CHECK(wet == 1999);
+}
