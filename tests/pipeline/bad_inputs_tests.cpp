@@ -76,16 +76,16 @@ TEST_CASE("every bad input of the catalogue exits with 2, names what is wrong an
           "[fast][bad_inputs]") {
   const std::filesystem::path source = std::filesystem::path(TALUS_SOURCE_DIR) / "tests" / "bad_inputs";
   const std::vector<BadInputCase> cases = read_manifest(source / "cases.toml");
-  CHECK(cases.size() >= 30);
-
-  // Every case directory is a case of the manifest (common/ holds the shared inputs).
-  std::set<std::string> names;
-  for (const auto& one : cases) CHECK(names.insert(one.name).second);  // unique names
-  for (const auto& entry : std::filesystem::directory_iterator(source)) {
-    const std::string name = entry.path().filename().string();
-    if (!entry.is_directory() || name == "common") continue;
-    INFO("directory tests/bad_inputs/" << name << " must be the name of a [[case]] in cases.toml");
-    CHECK(names.count(name) == 1);
+  SECTION("the manifest: at least 30 cases of unique names, and every case directory among them") {
+    CHECK(cases.size() >= 30);
+    std::set<std::string> names;
+    for (const auto& one : cases) CHECK(names.insert(one.name).second);
+    for (const auto& entry : std::filesystem::directory_iterator(source)) {
+      const std::string name = entry.path().filename().string();
+      if (!entry.is_directory() || name == "common") continue;  // common/: the shared inputs
+      INFO("directory tests/bad_inputs/" << name << " must be the name of a [[case]] in cases.toml");
+      CHECK(names.count(name) == 1);
+    }
   }
 
   ScratchDirectory scratch;
