@@ -19,8 +19,9 @@ enum class PolygonExtent {
 // 1 for each cell of `frame` whose centre lies inside a polygon of any layer
 // of `path` (polygons reprojected from the layer's CRS to the frame's).
 // Throws IngestError naming the file when it is missing or unreadable, has no
-// polygon, a layer has no CRS or one that cannot be transformed, or the
-// polygons break `extent` (or cover no cell centre).
+// polygon, a polygon is invalid (a self-intersecting ring: GEOS's IsValid),
+// a layer has no CRS or one that cannot be transformed, or the polygons break
+// `extent` (or cover no cell centre).
 std::vector<std::uint8_t> rasterize_polygons(const std::string& description, const std::string& path,
                                              const TargetFrame& frame, PolygonExtent extent);
 

@@ -98,7 +98,8 @@ struct TerrainInputs {
 // transformed; nodata holes inside the area used (with their count and
 // bounding box in target coordinates) unless fill_nodata; area of interest
 // outside the terrain; release polygon outside the grid; detachment above the
-// terrain inside the release area beyond the tolerance.
+// terrain inside the release area beyond the tolerance; a water level above
+// every terrain cell (names the terrain file and its highest elevation).
 TerrainInputs ingest_terrain(const IngestRequest& request);
 
 // The WGS 84 / UTM zone EPSG code for a point: 326zz north of the equator
