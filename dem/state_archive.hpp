@@ -48,7 +48,7 @@ class StateArchive {
       throw std::runtime_error("checkpoint entry '" + name + "' has " + std::to_string(bytes.size()) +
                                " bytes, not a whole number of " + std::to_string(sizeof(T)) + "-byte elements");
     std::vector<T> column(bytes.size() / sizeof(T));
-    if (!bytes.empty()) std::memcpy(column.data(), bytes.data(), bytes.size());
+    if (!bytes.empty()) std::memcpy(static_cast<void*>(column.data()), bytes.data(), bytes.size());  // plain data: see archivable_v
     return column;
   }
   template <class T>

@@ -75,7 +75,7 @@ std::filesystem::path run(const talus::test::ScratchDirectory& scratch, const st
   scratch.write("detachment.prj", utm_33_north_prj);
   const std::filesystem::path directory = scratch.file("run");
   const std::string scene = scratch.write("scene.toml", scene_text(directory.string(), water));
-  pipeline::run_scene(pipeline::load_scene_config(scene, overrides), pipeline::RunOptions{scene, directory.string(), 1});
+  pipeline::run_scene(pipeline::load_scene_config(scene, overrides), pipeline::RunOptions{scene, directory.string(), 1, {}});
   return directory;
 }
 

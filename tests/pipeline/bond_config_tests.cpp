@@ -102,7 +102,7 @@ TEST_CASE("the bonded example runs and writes the bond outputs", "[fast][bonds][
   ScratchDirectory scratch;
   const auto run_directory = scratch.path() / "run";
   const SceneConfig config = load_scene_config(std::filesystem::path(TALUS_SOURCE_DIR) / "configs/examples/bonded_block.toml");
-  run_scene(config, RunOptions{"bonded_block.toml", run_directory.string(), 1});
+  run_scene(config, RunOptions{"bonded_block.toml", run_directory.string(), 1, {}});
   std::ifstream summary_stream(run_directory / "summary.json");
   const auto summary = nlohmann::json::parse(summary_stream);
   // 4 x 3 x 2 touching balls: 18 neighbours along the slope less the 6 across the joint, 16 across, 12 between layers.

@@ -155,7 +155,7 @@ TEST_CASE("talus report on a real terrain run: every figure present exactly when
   write_slope(scratch.path());
   const auto run_directory = scratch.path() / "run";
   const auto scene_file = scratch.write("scene.toml", slope_scene(run_directory));
-  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
 
   const auto data = report::read_run(run_directory);
   REQUIRE(data.terrain);  // the resolved config's DTM, read again through the ingest stage

@@ -76,7 +76,7 @@ TEST_CASE("snapshots.h5 holds one group per output time, snapshots.xdmf names it
   text += "[domain]\nmin = [-10.0, -10.0, 0.0]\nmax = [10.0, 10.0, 200.0]\n";
   text += "[[ball]]\nposition = [0.0, 0.0, 100.0]\nradius = 0.5\n[[ball]]\nposition = [0.0, 5.0, 100.0]\nvelocity = [20.0, 0.0, 0.0]\nradius = 0.5\n";
   const auto scene_file = scratch.write("scene.toml", text);
-  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
 
   const auto h5 = run_directory / "snapshots.h5", xdmf = run_directory / "snapshots.xdmf";
   REQUIRE(std::filesystem::exists(h5));
@@ -126,7 +126,7 @@ TEST_CASE("a run stops once every ball has rested for stop.rest_time", "[fast][r
   text += "[[wall]]\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n";
   text += "[[ball]]\nposition = [0.0, 0.0, 0.5]\nradius = 0.5\n";
   const auto scene_file = scratch.write("scene.toml", text);
-  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
   const auto summary = read_json(run_directory / "summary.json");
   CHECK(summary["stop_reason"] == "all_at_rest");
   CHECK_THAT(summary["simulated_time_s"].get<double>(), WithinAbs(0.3, 0.001 + 1e-9));
@@ -141,7 +141,7 @@ TEST_CASE("a run stops once every ball has rested for stop.rest_time", "[fast][r
 
   // With when_settled = false the same scene runs to its duration.
   run_scene(load_scene_config(scene_file, {"stop.when_settled=false", "time.duration=0.5"}),
-            RunOptions{scene_file.string(), run_directory.string(), 1});
+            RunOptions{scene_file.string(), run_directory.string(), 1, {}});
   const auto full = read_json(run_directory / "summary.json");
   CHECK(full["stop_reason"] == "duration");
   CHECK_THAT(full["simulated_time_s"].get<double>(), WithinAbs(0.5, 1e-9));
@@ -153,7 +153,7 @@ TEST_CASE("a run stops when every ball has left the domain", "[fast][run][stop]"
   std::string text = scene_head(run_directory, 10.0, "");
   text += "[domain]\nmin = [-10.0, -10.0, 96.0]\nmax = [10.0, 10.0, 110.0]\n[[ball]]\nposition = [0.0, 0.0, 100.0]\nradius = 0.5\n";
   const auto scene_file = scratch.write("scene.toml", text);
-  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
   const auto summary = read_json(run_directory / "summary.json");
   CHECK(summary["stop_reason"] == "all_removed");
   // Below z = 96 m after falling 4 m: t = sqrt(8 / g) = 0.903 s, removed within two steps.

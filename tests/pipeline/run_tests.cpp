@@ -70,7 +70,7 @@ TEST_CASE("a run writes every output file, none left partial, trajectories on th
   const auto run_directory = scratch.path() / "run";
   const auto scene_file = scratch.write("scene.toml", free_fall_scene(run_directory));
   const SceneConfig config = load_scene_config(scene_file);
-  run_scene(config, RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(config, RunOptions{scene_file.string(), run_directory.string(), 1, {}});
 
   for (const char* name : {"resolved_config.toml", "run.log", "energy.csv", "trajectories.csv", "removed_balls.csv", "summary.json"})
     CHECK(std::filesystem::exists(run_directory / name));
@@ -110,7 +110,7 @@ TEST_CASE("an explicit time step over the stable limit is refused naming the lim
   const auto scene_file = scratch.write("scene.toml", text);
   const SceneConfig config = load_scene_config(scene_file);
   try {
-    run_scene(config, RunOptions{scene_file.string(), run_directory.string(), 1});
+    run_scene(config, RunOptions{scene_file.string(), run_directory.string(), 1, {}});
     FAIL("the run started");
   } catch (const talus::InputError& error) {
     CHECK_THAT(error.what(), ContainsSubstring("time.dt") && ContainsSubstring("stable limit"));
@@ -124,7 +124,7 @@ TEST_CASE("a ball leaving the domain is removed and listed in removed_balls.csv"
   std::string text = free_fall_scene(run_directory);
   text += "[domain]\nmin = [-10.0, -10.0, 96.0]\nmax = [10.0, 10.0, 110.0]\n";
   const auto scene_file = scratch.write("scene.toml", text);
-  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
   const auto removed = read_csv(run_directory / "removed_balls.csv");
   REQUIRE(removed.size() == 2);
   CHECK(removed[1][1] == "0");

@@ -95,7 +95,7 @@ TEST_CASE("a terrain scene is ingested, meshed, packed and its released mass sli
   write_slope_rasters(scratch);
   const auto run_directory = scratch.path() / "run";
   const auto scene_file = scratch.write("scene.toml", scene_text(run_directory));
-  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
 
   std::ifstream summary_stream(run_directory / "summary.json");
   const auto summary = nlohmann::json::parse(summary_stream);
@@ -122,7 +122,7 @@ TEST_CASE("the packed release is cached: reused when only run-out parameters cha
   auto run = [&](const std::string& name, const std::vector<std::string>& overrides) {
     auto all = overrides;
     all.push_back("output.directory=\"" + (scratch.path() / name).string() + "\"");
-    run_scene(load_scene_config(scene_file, all), RunOptions{scene_file.string(), (scratch.path() / name).string(), 1});
+    run_scene(load_scene_config(scene_file, all), RunOptions{scene_file.string(), (scratch.path() / name).string(), 1, {}});
     std::ifstream log(scratch.path() / name / "run.log");
     std::stringstream text;
     text << log.rdbuf();
@@ -146,7 +146,7 @@ TEST_CASE("terrain.area_of_interest clips the inputs", "[fast][run][terrain]") {
   std::string text = scene_text(run_directory);
   text += "[terrain.area_of_interest]\nmin_x = 500000.0\nmin_y = 6000000.0\nmax_x = 500150.0\nmax_y = 6000120.0\n";
   const auto scene_file = scratch.write("scene.toml", text);
-  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
   std::ifstream log(run_directory / "run.log");
   std::stringstream log_text;
   log_text << log.rdbuf();
@@ -159,7 +159,7 @@ TEST_CASE("the sliding surface keeps full resolution along the shoreline", "[fas
   const auto run_directory = scratch.path() / "run";
   // The slope z = 0.3 (240 m - x) crosses 10 m between the centres of columns 40 (dry) and 41 (wet).
   const auto scene_file = scratch.write("scene.toml", scene_text(run_directory) + "[water]\nlevel = 10.0\n");
-  run_scene(load_scene_config(scene_file, {"time.duration=0.1"}), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file, {"time.duration=0.1"}), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
   const auto surface = talus::mesh::read_triangle_mesh((run_directory / "sliding_surface.ply").string());
   for (const int column : {40, 41}) {
     const double x = west + (column + 0.5) * cell;
@@ -179,7 +179,7 @@ TEST_CASE("a terrain scene without a detachment is refused naming the key", "[fa
   text.replace(text.find("detachment = \"detachment.asc\"\n"), 30, "");
   const auto scene_file = scratch.write("scene.toml", text);
   try {
-    run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), (scratch.path() / "run").string(), 1});
+    run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), (scratch.path() / "run").string(), 1, {}});
     FAIL("the run started");
   } catch (const talus::InputError& error) {
     CHECK_THAT(error.what(), Catch::Matchers::ContainsSubstring("terrain.detachment"));
@@ -194,7 +194,7 @@ TEST_CASE("bonds are made at the release of a terrain scene, at every contact of
   const auto scene_file = scratch.write("scene.toml", scene_text(run_directory) + "[effects.bonds]\ngap_tolerance = 0.01\n"
                                                                                   "[effects.bonds.contact]\ntensile_strength = 1e9\n"
                                                                                   "shear_strength = 1e9\n");
-  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1});
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
   const auto rows_read = trajectory_rows(run_directory / "trajectories.csv");
   REQUIRE(rows_read.size() == 2 * 12);
   // The pairs of the settled release (t = 0) within the gap tolerance, counted from the trajectories.
@@ -245,7 +245,7 @@ TEST_CASE("the sliding-surface mesh is cached: reused for a new friction, re-mes
   auto run = [&](const std::string& name, std::vector<std::string> overrides) {
     overrides.push_back("output.directory=\"" + (scratch.path() / name).string() + "\"");
     overrides.push_back("time.duration=0.2");
-    run_scene(load_scene_config(scene_file, overrides), RunOptions{scene_file.string(), (scratch.path() / name).string(), 1});
+    run_scene(load_scene_config(scene_file, overrides), RunOptions{scene_file.string(), (scratch.path() / name).string(), 1, {}});
     return log_of(scratch.path() / name);
   };
   using Catch::Matchers::ContainsSubstring;
