@@ -104,12 +104,13 @@ class ComposedContactModel final : public ContactModel {
   }
 
   void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-               bool measure_energy, ContactStepTally& tally) override {
+               bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep) override {
     ensure_wall_storage(particles.size());
     if (exclusion_ && (exclusion_->version() != exclusion_version_ || entry_of_pair_.size() != keys_.size())) map_exclusions();
     compute_ball_ball(particles, search, dt, measure_energy, tally);
-    compute_ball_wall(particles, search, walls, dt, measure_energy, tally);
+    compute_ball_wall(particles, search, walls, dt, measure_energy, tally, measure_energy ? nullptr : asleep);
   }
+  const std::vector<std::uint8_t>& pair_touching() const override { return touching_; }
 
   const WallContactTable& wall_contacts() const override { return walls_; }
 
@@ -196,7 +197,7 @@ class ComposedContactModel final : public ContactModel {
                        const std::int32_t* __restrict second, Vector3* __restrict force, Vector3* __restrict torque, double dt,
                        bool measure_energy, DissipationTally& local, double& elastic, std::size_t& contacts);
   void compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-                         bool measure_energy, ContactStepTally& tally);
+                         bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep);
   struct WallScratch {  // per thread
     std::vector<WallContactGeometry> geometry;
     MeshContactScratch scratch;

@@ -81,7 +81,8 @@ template <bool Excluding>
 template <class Law>
 void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy,
                                                   ContactStepTally& tally) {
-  const std::size_t pair_count = search.pair_count();
+  // Pairs of two sleepers come last in the list and are skipped, except when measuring energy.
+  const std::size_t pair_count = measure_energy ? search.pair_count() : search.active_pair_count();
   const std::size_t n = p.size();
   const int threads = thread_count_for(pair_count);
   prepare_thread_buffers(n, threads);
@@ -215,7 +216,8 @@ template <class Law>
 
 template <class Law>
 void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
-                                                  double dt, bool measure_energy, ContactStepTally& tally) {
+                                                  double dt, bool measure_energy, ContactStepTally& tally,
+                                                  const std::uint8_t* asleep) {
   constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
   const std::size_t n = p.size();
   double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
@@ -247,6 +249,7 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
         __builtin_prefetch(&wall_history_[(i + ahead) * K]);
       }
       if (search.wall_candidates(i).empty() && walls_.count[i] == 0) continue;
+      if (asleep != nullptr && asleep[i]) continue;  // a sleeper's wall contacts stay as they are
       ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, local, elastic, contacts, overflow);
     }
     normal_damping += local.normal_damping;

@@ -63,9 +63,15 @@ class ContactModel {
   virtual void on_rebuild(const Particles& particles, const NeighbourSearch& search) = 0;
   // Before particles.permute(kept): per-ball data follows the balls.
   virtual void on_permute(const std::vector<std::int32_t>& kept_old_indices) = 0;
-  // Adds contact forces and torques to particles.force / torque.
+  // Adds contact forces and torques to particles.force / torque. With
+  // `asleep` (per ball, dem/sleeping.hpp) the pairs of two sleepers (after
+  // search.active_pair_count()) and the wall contacts of sleepers are
+  // skipped, except when measuring energy (the frozen springs' energy is
+  // then tallied; evaluating them changes nothing, their balls do not move).
   virtual void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-                       bool measure_energy, ContactStepTally& tally) = 0;
+                       bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep = nullptr) = 0;
+  // Per pair of the neighbour list: 1 while the two balls touch.
+  virtual const std::vector<std::uint8_t>& pair_touching() const = 0;
   virtual const WallContactTable& wall_contacts() const = 0;
   virtual void forget_wall(std::int32_t wall) = 0;
   // Number of current contacts of each ball (ball-ball and ball-wall).

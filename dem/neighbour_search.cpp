@@ -23,9 +23,25 @@ bool NeighbourSearch::needs_rebuild(const Particles& particles) const {
   return false;
 }
 
-void NeighbourSearch::rebuild(const Particles& particles, const std::vector<Wall>& walls) {
+void NeighbourSearch::rebuild(const Particles& particles, const std::vector<Wall>& walls, const std::uint8_t* asleep) {
   reference_positions_ = particles.position;
   rebuild_pairs(particles);
+  active_pair_count_ = pair_first_.size();
+  if (asleep) {  // stable: the active pairs keep the order (and the summation order) of the search
+    std::vector<std::int32_t> first, second, resting_first, resting_second;
+    first.reserve(pair_first_.size());
+    second.reserve(pair_first_.size());
+    for (std::size_t k = 0; k < pair_first_.size(); ++k) {
+      const bool resting = asleep[pair_first_[k]] && asleep[pair_second_[k]];
+      (resting ? resting_first : first).push_back(pair_first_[k]);
+      (resting ? resting_second : second).push_back(pair_second_[k]);
+    }
+    active_pair_count_ = first.size();
+    first.insert(first.end(), resting_first.begin(), resting_first.end());
+    second.insert(second.end(), resting_second.begin(), resting_second.end());
+    pair_first_.swap(first);
+    pair_second_.swap(second);
+  }
   rebuild_wall_candidates(particles, walls);
   ++rebuild_count_;
 }
@@ -148,42 +164,70 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
   }
 }
 
+namespace {
+// Appends ball i's wall candidates, in (wall, triangle) order whatever the
+// query returned, so that a list made anew equals the kept one in order.
+void list_wall_candidates(const Vector3& p, double reach, const std::vector<Wall>& walls, std::vector<std::int32_t>& triangles,
+                          std::vector<WallCandidate>& out) {
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const Wall& wall = walls[w];
+    if (!wall.active) continue;
+    if (wall.kind == Wall::Kind::plane) {
+      if ((p - wall.plane.point).dot(wall.plane.normal) < reach) out.push_back({static_cast<std::int32_t>(w), -1});
+      continue;
+    }
+    triangles.clear();
+    wall.mesh->index().query(p - Vector3::Constant(reach), p + Vector3::Constant(reach), triangles);
+    std::sort(triangles.begin(), triangles.end());
+    triangles.erase(std::unique(triangles.begin(), triangles.end()), triangles.end());
+    const MeshGeometry& mesh = *wall.mesh;
+    // Lower bounds of the distance first (bounding sphere, plane; margins far above rounding), the exact distance last.
+    const double slack = 1e-12 * (reach + p.cwiseAbs().maxCoeff());
+    for (const std::int32_t t : triangles) {
+      const auto k = static_cast<std::size_t>(t);
+      const double sphere_reach = reach + slack + mesh.bound_radius(k);
+      if ((p - mesh.bound_centre(k)).squaredNorm() >= sphere_reach * sphere_reach) continue;
+      if (std::abs((p - mesh.bound_centre(k)).dot(mesh.normal(k))) >= reach + slack) continue;
+      if (distance_to_triangle(mesh, t, p) < reach) out.push_back({static_cast<std::int32_t>(w), t});
+    }
+  }
+}
+}  // namespace
+
 void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const std::vector<Wall>& walls) {
   const std::size_t n = particles.size();
+  std::vector<std::uint8_t> active(walls.size());
+  for (std::size_t w = 0; w < walls.size(); ++w) active[w] = walls[w].active ? 1 : 0;
+  const bool list_all =
+      wall_reference_.size() != n || wall_offsets_.size() != n + 1 || active != wall_active_ || wall_skin_ != skin_;
+  if (list_all) wall_reference_.assign(n, Vector3::Zero());
+  wall_active_ = std::move(active);
+  wall_skin_ = skin_;
+  const double limit_squared = 0.25 * skin_ * skin_;
   const int threads = thread_count_for(n);
   std::vector<std::vector<WallCandidate>> per_thread(static_cast<std::size_t>(threads));
   std::vector<std::int32_t> counts(n + 1, 0);
-#pragma omp parallel num_threads(threads)
+  std::size_t listed = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : listed)
   {
     auto& out = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
     std::vector<std::int32_t> triangles;
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       const Vector3& p = particles.position[i];
-      const double reach = particles.radius[i] + skin_;
       const std::size_t before = out.size();
-      for (std::size_t w = 0; w < walls.size(); ++w) {
-        const Wall& wall = walls[w];
-        if (!wall.active) continue;
-        if (wall.kind == Wall::Kind::plane) {
-          if ((p - wall.plane.point).dot(wall.plane.normal) < reach) out.push_back({static_cast<std::int32_t>(w), -1});
-          continue;
-        }
-        triangles.clear();
-        wall.mesh->index().query(p - Vector3::Constant(reach), p + Vector3::Constant(reach), triangles);
-        std::sort(triangles.begin(), triangles.end());
-        triangles.erase(std::unique(triangles.begin(), triangles.end()), triangles.end());
-        for (const std::int32_t t : triangles) {
-          // The distance to the triangle's plane is a lower bound of the distance to the triangle: a
-          // triangle whose plane is out of reach (with a margin far above rounding) is not a candidate.
-          const double plane_distance = std::abs((p - wall.mesh->mesh().vertex(static_cast<std::size_t>(t), 0)).dot(wall.mesh->normal(static_cast<std::size_t>(t))));
-          if (plane_distance >= reach * (1.0 + 1e-12)) continue;
-          if (distance_to_triangle(*wall.mesh, t, p) < reach) out.push_back({static_cast<std::int32_t>(w), t});
-        }
+      if (list_all || (p - wall_reference_[i]).squaredNorm() > limit_squared) {
+        list_wall_candidates(p, particles.radius[i] + skin_, walls, triangles, out);
+        wall_reference_[i] = p;
+        ++listed;
+      } else {
+        const auto kept = wall_candidates(i);
+        out.insert(out.end(), kept.begin(), kept.end());
       }
       counts[i + 1] = static_cast<std::int32_t>(out.size() - before);
     }
   }
+  wall_listings_ = listed;
   for (std::size_t i = 0; i < n; ++i) counts[i + 1] += counts[i];
   wall_offsets_ = std::move(counts);
   wall_candidates_.clear();
@@ -191,13 +235,34 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
   for (const auto& chunk : per_thread) wall_candidates_.insert(wall_candidates_.end(), chunk.begin(), chunk.end());
 }
 
+void NeighbourSearch::on_permute(const std::vector<std::int32_t>& kept) {
+  if (wall_offsets_.size() != wall_reference_.size() + 1) return;  // never listed: the next rebuild lists every ball
+  std::vector<Vector3> reference(kept.size());
+  std::vector<std::int32_t> offsets(kept.size() + 1, 0);
+  std::vector<WallCandidate> candidates;
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    const auto old = static_cast<std::size_t>(kept[i]);
+    reference[i] = wall_reference_[old];
+    const auto list = wall_candidates(old);
+    candidates.insert(candidates.end(), list.begin(), list.end());
+    offsets[i + 1] = static_cast<std::int32_t>(candidates.size());
+  }
+  wall_reference_ = std::move(reference);
+  wall_offsets_ = std::move(offsets);
+  wall_candidates_ = std::move(candidates);
+}
+
 void NeighbourSearch::save_state(StateArchive& archive) const {
   archive.put_value("search/skin", skin_);
   archive.put("search/reference_positions", reference_positions_);
   archive.put("search/pair_first", pair_first_);
   archive.put("search/pair_second", pair_second_);
+  archive.put_value("search/active_pair_count", static_cast<std::uint64_t>(active_pair_count_));
   archive.put("search/wall_offsets", wall_offsets_);
   archive.put("search/wall_candidates", wall_candidates_);
+  archive.put("search/wall_reference", wall_reference_);
+  archive.put("search/wall_active", wall_active_);
+  archive.put_value("search/wall_skin", wall_skin_);
   archive.put_value("search/rebuild_count", rebuild_count_);
 }
 
@@ -206,8 +271,12 @@ void NeighbourSearch::restore_state(const StateArchive& archive) {
   reference_positions_ = archive.get<Vector3>("search/reference_positions");
   pair_first_ = archive.get<std::int32_t>("search/pair_first");
   pair_second_ = archive.get<std::int32_t>("search/pair_second");
+  active_pair_count_ = static_cast<std::size_t>(archive.get_value<std::uint64_t>("search/active_pair_count"));
   wall_offsets_ = archive.get<std::int32_t>("search/wall_offsets");
   wall_candidates_ = archive.get<WallCandidate>("search/wall_candidates");
+  wall_reference_ = archive.get<Vector3>("search/wall_reference");
+  wall_active_ = archive.get<std::uint8_t>("search/wall_active");
+  wall_skin_ = archive.get_value<double>("search/wall_skin");
   rebuild_count_ = archive.get_value<std::uint64_t>("search/rebuild_count");
 }
 

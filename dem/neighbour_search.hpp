@@ -4,6 +4,13 @@
 // Polydisperse assemblies (r_max/r_min up to 10) stay linear in cost: each
 // pair is found from its larger ball, which searches only as far as its own
 // diameter plus the skin.
+// Walls do not move, so a ball's wall candidates (all triangles within its
+// radius plus the skin of where it was when they were listed) stay valid
+// until that ball itself has moved a whole skin. At a rebuild only the balls
+// that moved more than half the skin since their own listing are listed
+// again: with at most another half skin before the next rebuild, the others'
+// lists still hold. Deposited balls are then never re-listed while a few fast
+// ones force rebuilds (the terrain query was most of a rebuild's cost).
 #pragma once
 
 #include "dem/particles.hpp"
@@ -29,8 +36,12 @@ class NeighbourSearch {
   double skin() const { return skin_; }
   void set_skin(double skin) { skin_ = skin; }
 
-  // Recomputes pairs and wall candidates for the current positions.
-  void rebuild(const Particles& particles, const std::vector<Wall>& walls);
+  // Recomputes pairs and wall candidates for the current positions. With
+  // `asleep` (per ball, dem/sleeping.hpp) the pairs of two sleepers are put
+  // after all others: active_pair_count() says where they start.
+  void rebuild(const Particles& particles, const std::vector<Wall>& walls, const std::uint8_t* asleep = nullptr);
+  // Before particles.permute(kept) (balls removed): the per-ball wall lists follow their balls.
+  void on_permute(const std::vector<std::int32_t>& kept_old_indices);
   // True when some ball moved more than half the skin since the last rebuild.
   bool needs_rebuild(const Particles& particles) const;
   // Positions at the last rebuild (what needs_rebuild compares with), for
@@ -38,6 +49,8 @@ class NeighbourSearch {
   const std::vector<Vector3>& reference_positions() const { return reference_positions_; }
 
   std::size_t pair_count() const { return pair_first_.size(); }
+  // Pairs [0, active_pair_count()) have at least one ball awake (all pairs when nothing sleeps).
+  std::size_t active_pair_count() const { return active_pair_count_; }
   const std::vector<std::int32_t>& pair_first() const { return pair_first_; }
   const std::vector<std::int32_t>& pair_second() const { return pair_second_; }
   std::span<const WallCandidate> wall_candidates(std::size_t ball) const {
@@ -46,6 +59,8 @@ class NeighbourSearch {
   std::uint64_t rebuild_count() const { return rebuild_count_; }
   // Ball pairs examined by the last rebuild (the distance tests of the cell search): its work.
   std::uint64_t candidate_checks() const { return candidate_checks_; }
+  // Balls whose wall candidates the last rebuild listed anew (the others kept theirs).
+  std::size_t wall_listings() const { return wall_listings_; }
 
   // Checkpoints: the lists themselves (not rebuilt on restore, so that the
   // pair order, and with it the summation order, is the one of the run).
@@ -59,8 +74,13 @@ class NeighbourSearch {
   double skin_;
   std::vector<Vector3> reference_positions_;
   std::vector<std::int32_t> pair_first_, pair_second_;
+  std::size_t active_pair_count_ = 0;
   std::vector<std::int32_t> wall_offsets_;
   std::vector<WallCandidate> wall_candidates_;
+  std::vector<Vector3> wall_reference_;      // m, each ball's position when its wall candidates were listed
+  std::vector<std::uint8_t> wall_active_;    // the walls' active flags then (a change lists every ball again)
+  double wall_skin_ = 0.0;                   // m, the skin they were listed with (a change lists every ball again)
+  std::size_t wall_listings_ = 0;
   std::vector<std::int32_t> cell_start_, cell_balls_;
   std::vector<std::array<double, 4>> cell_sorted_;              // x, y, z, radius of the balls in cell order
   std::vector<std::vector<std::int32_t>> thread_firsts_, thread_seconds_;  // per-thread pair lists, kept between rebuilds

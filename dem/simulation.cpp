@@ -30,6 +30,7 @@ Simulation::Simulation(Particles particles, std::vector<Wall> walls, const Conta
       settings_(settings),
       search_(settings.skin) {
   if (settings_.threads > 0) omp_set_num_threads(settings_.threads);
+  if (settings_.sleep) sleep_ = std::make_unique<SleepControl>(*settings_.sleep, particles_.size());
   if (!(settings_.skin > 0.0)) throw std::invalid_argument("neighbour skin must be > 0 m");
   for (const auto& effect : effects_) {
     effect->check(particles_);
@@ -87,7 +88,7 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   forces_cleared_ = false;
   tally_ = ContactStepTally{};
   for (Effect* effect : pair_force_effects_) effect->prepare_pairs(particles_, time_);
-  contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_);
+  contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_, sleep_ ? sleep_->asleep() : nullptr);
   for (Effect* effect : pair_force_effects_) effect->add_pair_forces(particles_, time_, dt);
   contact_dissipation_.normal_damping += tally_.dissipation.normal_damping;
   contact_dissipation_.shear_damping += tally_.dissipation.shear_damping;
@@ -130,13 +131,17 @@ std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
   return {n * thread / threads, n * (thread + 1) / threads};
 }
 
-template <bool Displacement>
+// Listed: the balls are listed[begin, end) (the awake ones, when balls
+// sleep), and force and torque are left for compute_forces to clear (the
+// sleepers' too); otherwise the balls begin..end-1.
+template <bool Displacement, bool Listed = false>
 HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, double dt, double* __restrict x,
                                double* __restrict v, double* __restrict w, double* __restrict f, double* __restrict t,
                                const double* __restrict inverse_mass, const double* __restrict inverse_inertia,
-                               const double* __restrict x0) {
+                               const double* __restrict x0, const std::int32_t* __restrict listed = nullptr) {
   HalfStepFlags flags;
-  for (std::size_t i = begin; i < end; ++i) {
+  for (std::size_t m = begin; m < end; ++m) {
+    const std::size_t i = Listed ? static_cast<std::size_t>(listed[m]) : m;
     const double a = half * inverse_mass[i], b = half * inverse_inertia[i];
     const std::size_t o = 3 * i;
     double displacement_squared = 0.0;
@@ -147,8 +152,10 @@ HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, 
       v[o + c] = velocity;
       w[o + c] = spin;
       x[o + c] = position;
-      f[o + c] = 0.0;
-      t[o + c] = 0.0;
+      if constexpr (!Listed) {
+        f[o + c] = 0.0;
+        t[o + c] = 0.0;
+      }
       flags.low[c] = std::min(flags.low[c], position);
       flags.high[c] = std::max(flags.high[c], position);
       flags.sum[c] += position + spin;
@@ -159,11 +166,13 @@ HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, 
   return flags;
 }
 
+template <bool Listed = false>
 double kick(std::size_t begin, std::size_t end, double half, double* __restrict v, double* __restrict w,
             const double* __restrict f, const double* __restrict t, const double* __restrict inverse_mass,
-            const double* __restrict inverse_inertia) {
+            const double* __restrict inverse_inertia, const std::int32_t* __restrict listed = nullptr) {
   double sum[3] = {0.0, 0.0, 0.0};  // finite exactly when every velocity and spin is (positions: first half-step)
-  for (std::size_t i = begin; i < end; ++i) {
+  for (std::size_t m = begin; m < end; ++m) {
+    const std::size_t i = Listed ? static_cast<std::size_t>(listed[m]) : m;
     const double a = half * inverse_mass[i], b = half * inverse_inertia[i];
     const std::size_t o = 3 * i;
     for (std::size_t c = 0; c < 3; ++c) {
@@ -196,12 +205,16 @@ bool Simulation::first_half_step() {
   double low[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, high[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   double largest = 0.0;
   bool finite = true;
-#pragma omp parallel num_threads(thread_count_for(n))
+  const std::int32_t* listed = sleep_ ? sleep_->awake().data() : nullptr;
+  const std::size_t count = sleep_ ? sleep_->awake().size() : n;
+#pragma omp parallel num_threads(thread_count_for(count))
   {
-    const auto [begin, end] = thread_block(n);
-    const HalfStepFlags flags = check_moved
-                                    ? kick_drift_clear<true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0)
-                                    : kick_drift_clear<false>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0);
+    const auto [begin, end] = thread_block(count);
+    HalfStepFlags flags;
+    if (listed) flags = check_moved ? kick_drift_clear<true, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed)
+                                    : kick_drift_clear<false, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
+    else flags = check_moved ? kick_drift_clear<true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0)
+                             : kick_drift_clear<false>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0);
 #pragma omp critical(talus_half_step)
     {
       for (int c = 0; c < 3; ++c) {
@@ -215,8 +228,8 @@ bool Simulation::first_half_step() {
   // Before the removal of balls outside the domain (a NaN position is outside every box) and
   // before the contacts pass it to the neighbours: the ball named is the one that went wrong.
   if (!finite) report_non_finite();
-  forces_cleared_ = true;
-  if (domain && n > 0)
+  forces_cleared_ = listed == nullptr;
+  if (domain && count > 0)
     for (int c = 0; c < 3; ++c)
       if (!(low[c] >= domain->low[c] && high[c] <= domain->high[c])) rebuild_requested_ = true;
   const bool moved = largest > limit_squared;
@@ -233,10 +246,13 @@ void Simulation::second_half_step() {
   const double* inverse_mass = particles_.inverse_mass.data();
   const double* inverse_inertia = particles_.inverse_inertia.data();
   bool finite = true;
-#pragma omp parallel reduction(&& : finite) num_threads(thread_count_for(n))
+  const std::int32_t* listed = sleep_ ? sleep_->awake().data() : nullptr;
+  const std::size_t count = sleep_ ? sleep_->awake().size() : n;
+#pragma omp parallel reduction(&& : finite) num_threads(thread_count_for(count))
   {
-    const auto [begin, end] = thread_block(n);
-    finite = std::isfinite(kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
+    const auto [begin, end] = thread_block(count);
+    finite = std::isfinite(listed ? kick<true>(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia, listed)
+                                  : kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
   }
   if (!finite) report_non_finite();
 }
@@ -265,6 +281,7 @@ void Simulation::step(bool measure_energy) {
   second_half_step();
   for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, dt_);
   ++steps_;
+  if (sleep_ && sleep_->update(particles_, search_, contacts_->pair_touching(), dt_, steps_)) rebuild_requested_ = true;
   if (!after_step_effects_.empty()) run_after_step_effects();
 }
 
@@ -293,6 +310,7 @@ void Simulation::remove_wall(std::size_t wall) {
   if (wall >= walls_.size() || !walls_[wall].active) return;
   walls_[wall].active = false;
   contacts_->forget_wall(static_cast<std::int32_t>(wall));
+  if (sleep_) sleep_->wake_all(particles_);
   rebuild_requested_ = true;
 }
 
@@ -328,13 +346,19 @@ void Simulation::rebuild() {
   pending_removals_.clear();
   if (removed_.size() != before) {
     const double energy_before = mechanical_energy(particles_, effects_);
+    if (sleep_) {
+      sleep_->before_removal(kept, search_, contacts_->pair_touching(), particles_);
+      sleep_->on_permute(kept);
+    }
     contacts_->on_permute(kept);
+    search_.on_permute(kept);
     for (const auto& effect : effects_) effect->on_permute(kept);
     particles_.permute(kept);
     removed_energy_ += energy_before - mechanical_energy(particles_, effects_);
   }
-  search_.rebuild(particles_, walls_);
+  search_.rebuild(particles_, walls_, sleep_ ? sleep_->asleep() : nullptr);
   contacts_->on_rebuild(particles_, search_);
+  if (sleep_) sleep_->on_rebuild(search_, contacts_->pair_touching());
   rebuild_requested_ = false;
 }
 
@@ -356,6 +380,7 @@ EnergyReport Simulation::energy() const {
   report.dissipated["shear_damping"] = contact_dissipation_.shear_damping;
   report.dissipated["slip"] = contact_dissipation_.slip;
   report.dissipated["rolling_slip"] = contact_dissipation_.rolling_slip;
+  if (sleep_) report.dissipated["sleep"] = sleep_->dissipated_energy();
   report.removed = removed_energy_;
   return report;
 }

@@ -3,12 +3,14 @@
 // free fall, no damping in free flight, paper 2.1). Owns the neighbour
 // search, the removal of balls that leave the domain or that an after-step
 // effect asks to remove (water entry), wall removal at the release time, the
-// NaN guard and the energy ledger.
+// NaN guard, the energy ledger and, when the scene asks for it, the
+// sleeping of balls at rest (dem/sleeping.hpp).
 #pragma once
 
 #include "dem/contact_model.hpp"
 #include "dem/effects.hpp"
 #include "dem/neighbour_search.hpp"
+#include "dem/sleeping.hpp"
 
 #include <map>
 #include <memory>
@@ -36,6 +38,7 @@ struct SimulationSettings {
   double skin = 0.1;          // m, Verlet skin of the neighbour lists
   std::optional<Box> domain;  // balls leaving it are removed and recorded
   int threads = 0;            // 0: OpenMP's default
+  std::optional<SleepSettings> sleep;  // balls at rest sleep (dem/sleeping.hpp); absent: never
 };
 
 struct RemovedBall {
@@ -78,6 +81,8 @@ class Simulation {
   const NeighbourSearch& neighbour_search() const { return search_; }
   std::vector<int> contact_counts() const { return contacts_->contact_counts(particles_, search_); }
   const ContactStepTally& last_step_tally() const { return tally_; }
+  // The sleeping-ball controller, or nullptr when the scene does not ask for sleeping.
+  const SleepControl* sleep_control() const { return sleep_.get(); }
 
   // Energy now; elastic energy is that of the last step run with measure_energy.
   EnergyReport energy() const;
@@ -111,6 +116,7 @@ class Simulation {
       pair_force_effects_;
   SimulationSettings settings_;
   NeighbourSearch search_;
+  std::unique_ptr<SleepControl> sleep_;  // only when settings_.sleep is given
   double critical_dt_ = 0, dt_ = 0, time_ = 0;
   std::uint64_t steps_ = 0;
   bool rebuild_requested_ = false;

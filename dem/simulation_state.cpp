@@ -123,6 +123,8 @@ void Simulation::save_state(StateArchive& archive) const {
   put_removed(archive, removed_);
   search_.save_state(archive);
   contacts_->save_state(archive);
+  archive.put_text("engine/sleeping", sleep_ ? "on" : "off");
+  if (sleep_) sleep_->save_state(archive);
   for (const auto& effect : effects_) effect->save_state(archive, "effects/" + effect->name() + "/");
 }
 
@@ -135,6 +137,7 @@ void Simulation::restore_state(const StateArchive& archive) {
   };
   expect_same("engine/contact_model", contacts_->name());
   expect_same("engine/effects", joined_effect_names(effects_));
+  expect_same("engine/sleeping", sleep_ ? "on" : "off");
   const auto active = archive.get<std::uint8_t>("engine/wall_active");
   if (active.size() != walls_.size())
     throw std::runtime_error("the checkpoint was written by another scene: it has " + std::to_string(active.size()) +
@@ -156,6 +159,7 @@ void Simulation::restore_state(const StateArchive& archive) {
   removed_ = get_removed(archive);
   search_.restore_state(archive);
   contacts_->restore_state(archive);
+  if (sleep_) sleep_->restore_state(archive);
   for (const auto& effect : effects_) effect->restore_state(archive, "effects/" + effect->name() + "/");
 }
 

@@ -107,8 +107,17 @@ void collect_hits(const MeshGeometry& mesh, std::span<const std::int32_t> candid
                   MeshContactScratch& scratch) {
   scratch.hits.clear();
   const TriangleMesh& m = mesh.mesh();
+  // Cheap rejections first, each a lower bound of the distance with a margin far above rounding
+  // (1e-12 of the coordinates' size, against errors of a few 1e-16), so that they only skip
+  // triangles the exact test below would skip too (the hits, and the run, are the same bit for
+  // bit): the bounding sphere (triangles beside the ball), then the plane (triangles of a steeper
+  // or lower patch). Most candidates within the skin fail one of them.
+  const double reach = radius + 1e-12 * (radius + centre.cwiseAbs().maxCoeff());
   for (const std::int32_t triangle : candidates) {
     const auto t = static_cast<std::size_t>(triangle);
+    const double sphere_reach = reach + mesh.bound_radius(t);
+    if ((centre - mesh.bound_centre(t)).squaredNorm() >= sphere_reach * sphere_reach) continue;
+    if (std::abs((centre - mesh.bound_centre(t)).dot(mesh.normal(t))) >= reach) continue;
     const auto closest = closest_point_on_triangle(centre, m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
     const double distance_squared = (centre - closest.point).squaredNorm();
     if (distance_squared >= radius * radius) continue;

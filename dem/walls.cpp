@@ -35,8 +35,13 @@ MeshGeometry::MeshGeometry(TriangleMesh mesh) : mesh_(std::move(mesh)) {
   }
   normals_.resize(triangle_count);
   inward_.resize(triangle_count);
+  bound_centres_.resize(triangle_count);
+  bound_radii_.resize(triangle_count);
   for (std::size_t t = 0; t < triangle_count; ++t) {
     normals_[t] = mesh_.face_normal(t);
+    bound_centres_[t] = (mesh_.vertex(t, 0) + mesh_.vertex(t, 1) + mesh_.vertex(t, 2)) / 3.0;
+    bound_radii_[t] = 0.0;
+    for (int k = 0; k < 3; ++k) bound_radii_[t] = std::max(bound_radii_[t], (mesh_.vertex(t, k) - bound_centres_[t]).norm());
     for (int k = 0; k < 3; ++k) {
       const Vector3 a = mesh_.vertex(t, k), b = mesh_.vertex(t, (k + 1) % 3), opposite = mesh_.vertex(t, (k + 2) % 3);
       Vector3 u = normals_[t].cross(b - a).normalized();

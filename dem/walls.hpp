@@ -28,6 +28,11 @@ class MeshGeometry {
 
   const TriangleMesh& mesh() const { return mesh_; }
   const Vector3& normal(std::size_t triangle) const { return normals_[triangle]; }
+  // Sphere around a triangle (centre at the centroid, radius to the farthest
+  // corner): a point farther than radius + r from the centre is farther than
+  // r from the triangle, the contact search's cheap first rejection.
+  const Vector3& bound_centre(std::size_t triangle) const { return bound_centres_[triangle]; }
+  double bound_radius(std::size_t triangle) const { return bound_radii_[triangle]; }
   // Edge k of a triangle joins its corners k and (k+1)%3.
   std::int32_t edge_of(std::size_t triangle, int k) const { return triangle_edges_[triangle][static_cast<std::size_t>(k)]; }
   // Unit vector in the triangle's plane, perpendicular to its edge k, pointing into the triangle.
@@ -53,6 +58,8 @@ class MeshGeometry {
 
   TriangleMesh mesh_;
   std::vector<Vector3> normals_;
+  std::vector<Vector3> bound_centres_;  // m
+  std::vector<double> bound_radii_;     // m
   std::vector<std::array<std::int32_t, 3>> triangle_edges_;
   std::vector<std::array<Vector3, 3>> inward_;
   std::vector<std::int32_t> edge_triangle_offsets_, edge_triangles_;

@@ -48,6 +48,14 @@ struct StopConfig {
   double rest_time = 1.0;    // s, how long it must stay below rest_speed
 };
 
+// Sleeping balls (see [sleep] in configs/README.md).
+struct SleepConfig {
+  bool enabled = false;
+  double speed = 0.05;      // m/s
+  double time = 1.0;        // s
+  double wake_speed = 0.1;  // m/s
+};
+
 struct DomainConfig {
   Float3 min{};  // m
   Float3 max{};  // m
@@ -237,6 +245,7 @@ struct SceneConfig {
   TimeConfig time;
   OutputConfig output;
   StopConfig stop;
+  SleepConfig sleep;
   std::optional<DomainConfig> domain;
   NeighbourConfig neighbour;
   std::vector<MaterialConfig> materials;

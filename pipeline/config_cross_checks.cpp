@@ -30,6 +30,7 @@ class CrossChecker {
     check_materials();
     check_walls();
     check_domain();
+    check_sleep();
     check_release();
     check_water_effect();
     check_bonds();
@@ -218,6 +219,15 @@ class CrossChecker {
         diagnostics_.error(region("domain.max"), fmt::format("domain.min must be below domain.max on every axis; on {}: "
                                                              "{} >= {}", axes[axis], *low, *high));
       }
+    }
+  }
+
+  void check_sleep() {
+    const auto speed = number("sleep.speed");
+    const auto wake = number("sleep.wake_speed");
+    if (speed && wake && *wake < *speed) {
+      diagnostics_.error(region("sleep.wake_speed"), fmt::format("sleep.wake_speed = {} m/s must be >= sleep.speed = {} m/s (a "
+                                                                 "ball slower than sleep.speed counts as quiet)", *wake, *speed));
     }
   }
 

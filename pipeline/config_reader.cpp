@@ -221,6 +221,9 @@ SceneConfig read_scene_config(const toml::table& root) {
   config.stop = {stop.at("when_settled").value<bool>().value(), number(stop, "rest_speed"), number(stop, "rest_time")};
   if (const auto* domain = optional_table(root, "domain")) config.domain = DomainConfig{float3(*domain, "min"), float3(*domain, "max")};
   config.neighbour = {number(required_table(root, "neighbour"), "skin")};
+  const auto& sleep = required_table(root, "sleep");
+  config.sleep = {sleep.at("enabled").value<bool>().value(), number(sleep, "speed"), number(sleep, "time"),
+                  number(sleep, "wake_speed")};
   for (const auto* entry : entries(root, "material")) {
     config.materials.push_back({text(*entry, "name"), number(*entry, "density"), optional_number(*entry, "normal_stiffness"),
                                 optional_number(*entry, "shear_stiffness"), optional_number(*entry, "youngs_modulus"),

@@ -100,6 +100,20 @@ std::vector<TableSpec> general_tables() {
        .doc = "Box outside which balls are removed (and counted); absent = no removal.",
        .keys = {{.name = "min", .type = Float3, .unit = "m", .required = true, .doc = "Lower corner."},
                 {.name = "max", .type = Float3, .unit = "m", .required = true, .doc = "Upper corner."}}},
+      {.path = "sleep", .doc = "Sleeping balls (dem/sleeping.hpp): a ball quiet for `time` (speed and rim speed "
+                               "|omega| r below `speed`) stops being integrated and its contacts with other sleepers "
+                               "and with walls are not evaluated, until something touches it (a contact with an awake "
+                               "ball begins or ends, a ball touching it moves faster than `wake_speed` or is removed, a "
+                               "wall is removed). Saves the time of deposited mass; its accuracy cost is in "
+                               "bench/RESULTS.md (accuracy study). Always present: left out, it is off.",
+       .keys = {{.name = "enabled", .type = Boolean, .default_value = false, .doc = "Let balls at rest sleep."},
+                {.name = "speed", .type = Float, .unit = "m/s", .default_value = 0.05, .minimum = above(0),
+                 .doc = "A ball is quiet while its speed and its rim speed |omega| r stay below this."},
+                {.name = "time", .type = Float, .unit = "s", .default_value = 1.0, .minimum = at_least(0),
+                 .doc = "How long a ball must stay quiet before it sleeps (checked every fifth of it)."},
+                {.name = "wake_speed", .type = Float, .unit = "m/s", .default_value = 0.1, .minimum = above(0),
+                 .doc = "An awake ball touching a sleeper faster than this (speed or rim speed) wakes it; at "
+                        "least `speed`."}}},
       {.path = "neighbour", .doc = "Verlet neighbour list.",
        .keys = {{.name = "skin", .type = Float, .unit = "m", .default_value = 0.1, .minimum = above(0),
                  .doc = "Absolute skin distance: pairs closer than r1 + r2 + skin are listed; the list "
@@ -375,6 +389,7 @@ std::vector<std::string> cross_check_texts() {
       "[[ball]] and [release] need at least one [[material]]; their material names one.",
       "domain.min is below domain.max on every axis.",
       "release.r_min <= release.r_max.",
+      "sleep.wake_speed >= sleep.speed.",
       "Exactly one of normal_ratio and restitution in each effects.viscous_damping sub-table.",
       "[effects.water] needs a [terrain] scene with a [water] body.",
       "[[scenario]]: names, after sweep expansion, are unique and contain no '/'; sweep values are non-empty "

@@ -49,9 +49,10 @@ std::string summarize(const SceneConfig& config) {
   if (config.water) content += fmt::format(", water at {} m", config.water->level);
   const std::string step = config.time.dt ? fmt::format("dt {} s", *config.time.dt)
                                           : fmt::format("dt {} × critical", config.time.safety_factor);
-  return fmt::format("{}; duration {} s, {}; contact {} + {}; effects: {}; output {}", content, config.time.duration,
+  const std::string sleeping = config.sleep.enabled ? fmt::format("; balls sleep below {} m/s after {} s", config.sleep.speed, config.sleep.time) : "";
+  return fmt::format("{}; duration {} s, {}; contact {} + {}; effects: {}{}; output {}", content, config.time.duration,
                      step, law_name(config.contact.normal), law_name(config.contact.tangential),
-                     effect_list(config.effects), config.output.directory.string());
+                     effect_list(config.effects), sleeping, config.output.directory.string());
 }
 
 }  // namespace talus::pipeline

@@ -255,6 +255,11 @@ class RunRecorder {
     f.set("energy_final_J", e.total());
     f.set("kinetic_energy_final_J", e.kinetic_translation + e.kinetic_rotation);
     f.set("snapshot_count", static_cast<std::int64_t>(snapshots_ ? snapshots_->snapshot_count() : 0));
+    if (const dem::SleepControl* sleep = sim_.sleep_control()) {  // only when [sleep] is enabled
+      f.set("balls_asleep_end", static_cast<std::int64_t>(sleep->asleep_count()));
+      f.set("sleep_events", static_cast<std::int64_t>(sleep->sleep_count()));
+      f.set("wake_events", static_cast<std::int64_t>(sleep->wake_count()));
+    }
     return f;
   }
 
