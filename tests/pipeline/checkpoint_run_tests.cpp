@@ -145,9 +145,10 @@ TEST_CASE("a run killed with SIGKILL resumes from its last periodic checkpoint t
   INFO(uninterrupted.output);
   REQUIRE(uninterrupted.exit_code == 0);
   // Killed without warning once the first checkpoints exist: no handler runs, the .partial files go on past the checkpoint.
-  const std::string command = "'" + std::string(TALUS_EXECUTABLE) + "' run '" + scene + "' -o '" + killed.string() + "'" + options +
-                              " > /dev/null 2>&1 & pid=$!; while [ ! -e '" + (killed / "checkpoint.h5").string() +
-                              "' ]; do sleep 0.05; done; sleep 0.3; kill -KILL $pid; wait $pid; exit 0";
+  std::string command = "'";  // built by appending: GCC 12's -Wrestrict misfires on "literal" + std::string temporaries here
+  command.append(TALUS_EXECUTABLE).append("' run '").append(scene).append("' -o '").append(killed.string()).append("'");
+  command.append(options).append(" > /dev/null 2>&1 & pid=$!; while [ ! -e '").append((killed / "checkpoint.h5").string());
+  command.append("' ]; do sleep 0.05; done; sleep 0.3; kill -KILL $pid; wait $pid; exit 0");
   REQUIRE(std::system(command.c_str()) == 0);
   REQUIRE(std::filesystem::exists(killed / "checkpoint.h5"));
   REQUIRE_FALSE(std::filesystem::exists(killed / "summary.json"));  // it died before the end
