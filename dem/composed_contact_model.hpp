@@ -49,11 +49,34 @@ class ComposedContactModel final : public ContactModel {
            (Law::rolling ? "+rolling_spring" : "");
   }
 
-  void on_rebuild(const Particles& particles, const NeighbourSearch& search) override {
-    std::vector<std::pair<PairKey, std::size_t>> old;
+  // The touching pairs of the old list, grouped by the lower ball id (ids
+  // are small non-negative integers: Particles numbers balls from 0), so
+  // that each new pair finds its history among the few contacts of its
+  // lower ball: linear in the pair count (a sort and binary searches were
+  // a tenth of a run-out's time, at a rebuild every few steps).
+  void group_touching_by_lower_id() {
+    std::int64_t largest = -1;
     for (std::size_t k = 0; k < touching_.size(); ++k)
-      if (touching_[k]) old.emplace_back(keys_[k], k);
-    std::sort(old.begin(), old.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      if (touching_[k]) largest = std::max(largest, keys_[k].low);
+    remap_offsets_.assign(static_cast<std::size_t>(largest + 2), 0);
+    for (std::size_t k = 0; k < touching_.size(); ++k)
+      if (touching_[k]) ++remap_offsets_[static_cast<std::size_t>(keys_[k].low) + 1];
+    for (std::size_t c = 1; c < remap_offsets_.size(); ++c) remap_offsets_[c] += remap_offsets_[c - 1];
+    remap_entries_.resize(remap_offsets_.empty() ? 0 : static_cast<std::size_t>(remap_offsets_.back()));
+    remap_cursor_.assign(remap_offsets_.begin(), remap_offsets_.end());
+    for (std::size_t k = 0; k < touching_.size(); ++k)
+      if (touching_[k]) remap_entries_[static_cast<std::size_t>(remap_cursor_[static_cast<std::size_t>(keys_[k].low)]++)] = {keys_[k].high, k};
+  }
+  // The old list's index of the touching pair with this key, or -1.
+  std::int64_t old_touching_pair(const PairKey& key) const {
+    if (key.low < 0 || static_cast<std::size_t>(key.low) + 1 >= remap_offsets_.size()) return -1;
+    for (std::int32_t e = remap_offsets_[static_cast<std::size_t>(key.low)]; e < remap_offsets_[static_cast<std::size_t>(key.low) + 1]; ++e)
+      if (remap_entries_[static_cast<std::size_t>(e)].first == key.high) return static_cast<std::int64_t>(remap_entries_[static_cast<std::size_t>(e)].second);
+    return -1;
+  }
+
+  void on_rebuild(const Particles& particles, const NeighbourSearch& search) override {
+    group_touching_by_lower_id();
     const std::size_t n = search.pair_count();
     std::vector<History> history(n);
     std::vector<std::uint8_t> touching(n, 0), lower_first(n, 0);
@@ -65,10 +88,10 @@ class ComposedContactModel final : public ContactModel {
       const std::int64_t b = particles.id[static_cast<std::size_t>(search.pair_second()[k])];
       keys[k] = {std::min(a, b), std::max(a, b)};
       lower_first[k] = a < b;
-      const auto found = std::lower_bound(old.begin(), old.end(), keys[k], [](const auto& e, const PairKey& key) { return e.first < key; });
-      if (found == old.end() || !(found->first == keys[k])) continue;
-      history[k] = history_[found->second];
-      if (lower_first_[found->second] != lower_first[k]) history[k].flip();
+      const std::int64_t found = old_touching_pair(keys[k]);
+      if (found < 0) continue;
+      history[k] = history_[static_cast<std::size_t>(found)];
+      if (lower_first_[static_cast<std::size_t>(found)] != lower_first[k]) history[k].flip();
       touching[k] = 1;
     }
     history_.swap(history);
@@ -216,6 +239,8 @@ class ComposedContactModel final : public ContactModel {
   std::vector<History> history_;
   std::vector<std::uint8_t> touching_, lower_first_;
   std::vector<PairKey> keys_;
+  std::vector<std::int32_t> remap_offsets_, remap_cursor_;                  // on_rebuild's grouping, kept to reuse the memory
+  std::vector<std::pair<std::int64_t, std::size_t>> remap_entries_;         // (higher id, old pair index)
   WallContactTable walls_;
   std::vector<History> wall_history_;
   std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;

@@ -69,7 +69,10 @@ Grid make_grid(const Particles& particles, double skin) {
     radius_sum += particles.radius[i];
   }
   Grid grid{low, 2.0 * radius_sum / static_cast<double>(particles.size()) + skin, {1, 1, 1}};
-  const auto max_cells = static_cast<std::int64_t>(8 * particles.size() + 1024);
+  // At most 32 cells per ball (128 bytes of cell offsets per ball): a run-out spreads its balls
+  // over a box of kilometres, mostly empty; with 8 per ball the cells of the Åknes-scale scene grew
+  // to 2.3 times the pair reach, and the search examined ten times the balls it needed to.
+  const auto max_cells = static_cast<std::int64_t>(32 * particles.size() + 4096);
   for (;;) {
     for (int a = 0; a < 3; ++a)
       grid.dims[static_cast<std::size_t>(a)] = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::floor((high[a] - low[a]) / grid.cell_size)) + 1);
