@@ -5,6 +5,7 @@
 #include "pipeline/cli.hpp"
 
 #include "bench/benchmarks.hpp"
+#include "pipeline/accuracy_study.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/config_schema.hpp"
 #include "pipeline/errors.hpp"
@@ -38,6 +39,7 @@ struct Arguments {
   std::string report_output;
   std::string benchmark;
   bench::BenchmarkOptions benchmark_options;
+  AccuracyStudyOptions accuracy;  // talus bench accuracy
 };
 
 void setup_logging() {
@@ -106,6 +108,11 @@ void command_report(const Arguments& arguments) {
 }
 
 int command_bench(const Arguments& arguments) {
+  if (arguments.benchmark == "accuracy") {  // the accuracy–cost study runs whole scenes: it lives in the pipeline
+    AccuracyStudyOptions options = arguments.accuracy;
+    options.threads = arguments.benchmark_options.threads;
+    return run_accuracy_study(options);
+  }
   try {
     return bench::run_benchmark(arguments.benchmark, arguments.benchmark_options);
   } catch (const std::invalid_argument& error) {
@@ -143,7 +150,7 @@ void add_scene_options(CLI::App& command, Arguments& arguments) {
 }
 
 std::string benchmark_list() {
-  std::string names;
+  std::string names = "accuracy";
   for (const auto& name : bench::benchmark_names()) names += (names.empty() ? "" : ", ") + name;
   return names.empty() ? "(none registered yet)" : names;
 }
@@ -182,6 +189,12 @@ void define_commands(CLI::App& app, Arguments& arguments) {
   bench_command->add_option("--steps", options.steps, "Steps to time (0: the benchmark's default)")
       ->check(non_negative_integer());
   bench_command->add_option("--scale", options.scale, "Ball-count multiplier")->check(CLI::Range(1e-6, 1e6));
+  auto& study = arguments.accuracy;
+  bench_command->add_option("--plan", study.plan_file, "accuracy: the study's plan (scene and knobs)")->capture_default_str();
+  bench_command->add_option("-o,--output", study.output_directory, "accuracy: output directory (tables, figures, runs)")->capture_default_str();
+  bench_command->add_option("--knob", study.knobs, "accuracy: run only this knob of the plan; repeatable")->take_all();
+  bench_command->add_flag("--reuse-runs", study.reuse_runs,
+                          "accuracy: keep run directories of an earlier study whose scene is unchanged (their wall times are the earlier ones)");
   app.require_subcommand(1);
 }
 

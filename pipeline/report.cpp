@@ -53,7 +53,7 @@ std::string page_html(const std::vector<RunData>& runs, const std::vector<Figure
     summaries.push_back(run.summary);
     run_list += fmt::format("<li><b>{}</b>: {}</li>", escape_html(run.legend), escape_html(run.label));
   }
-  std::string sections = section_html(Figure{"fig-summary", "Summary figures",
+  std::string sections = runs.empty() ? std::string() : section_html(Figure{"fig-summary", "Summary figures",
                                               "summary.json of each run; keys carry their SI unit; \u2014: the run has no such figure. "
                                               "Rows whose values differ between runs are highlighted.",
                                               summary_table_html(summaries)});
@@ -70,14 +70,23 @@ std::string page_html(const std::vector<RunData>& runs, const std::vector<Figure
 void write_report(const std::vector<std::filesystem::path>& run_directories, const std::filesystem::path& output_file) {
   if (run_directories.empty()) throw InputError("report: at least one RUN_DIR is required");
   std::vector<RunData> runs;
-  for (const auto& directory : run_directories) runs.push_back(report::read_run(directory));
+  std::vector<Figure> studies;  // directories of `talus bench accuracy`
+  for (const auto& directory : run_directories) {
+    if (report::is_accuracy_study(directory)) {
+      for (auto& figure : report::accuracy_study_figures(directory)) studies.push_back(std::move(figure));
+      continue;
+    }
+    runs.push_back(report::read_run(directory));
+  }
   set_legends(runs);
   const TemporaryDirectory directory("report");
   report::PlotWorkspace workspace(directory);
-  const std::vector<Figure> figures = {
-      report::cumulative_mass_figure(runs, workspace), report::entry_rate_figure(runs, workspace),
-      report::entry_map_figure(runs, workspace),       report::deposit_figure(runs, workspace),
-      report::energy_figure(runs, workspace),          report::bonds_figure(runs, workspace)};
+  std::vector<Figure> figures;
+  if (!runs.empty())
+    figures = {report::cumulative_mass_figure(runs, workspace), report::entry_rate_figure(runs, workspace),
+               report::entry_map_figure(runs, workspace),       report::deposit_figure(runs, workspace),
+               report::energy_figure(runs, workspace),          report::bonds_figure(runs, workspace)};
+  figures.insert(figures.end(), studies.begin(), studies.end());
   const std::string page = page_html(runs, figures);
   std::error_code error;
   if (output_file.has_parent_path()) std::filesystem::create_directories(output_file.parent_path(), error);

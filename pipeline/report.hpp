@@ -4,7 +4,10 @@
 // embedded as base64 PNG: cumulative entered mass and entry rate against time,
 // maps of the entry points over a hillshade of the DTM at the first entry and
 // at the end, deposit thickness, the energy budget and the intact bonds over
-// time. A plot whose inputs no run has is replaced by a note saying why.
+// time. A plot whose inputs no run has is replaced by a note saying why. A
+// directory of the accuracy study (`talus bench accuracy`, holding
+// accuracy_study.json) adds its tables and figures, one section per knob
+// (report_accuracy.cpp).
 // Files: report_summary.cpp (the table), report_data.cpp and
 // report_terrain.cpp (reading runs), report_grids.cpp (hillshade, deposit),
 // report_*_figures.cpp (the plots), gnuplot.cpp (the child process).
@@ -42,7 +45,7 @@ std::string summary_table_html(const std::vector<RunSummary>& runs);
 std::string escape_html(std::string_view text);
 
 // Reads every run (InputError naming the path for a missing directory or
-// summary.json), draws the figures and writes the page atomically to
+// summary.json) and accuracy study, draws the figures and writes the page atomically to
 // output_file (creating its folder). Throws PlotError when gnuplot fails.
 void write_report(const std::vector<std::filesystem::path>& run_directories, const std::filesystem::path& output_file);
 

@@ -9,6 +9,7 @@
 #include "pipeline/gnuplot.hpp"
 #include "pipeline/report_data.hpp"
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,11 @@ Figure energy_figure(const std::vector<RunData>& runs, PlotWorkspace& workspace)
 Figure entry_map_figure(const std::vector<RunData>& runs, PlotWorkspace& workspace);
 // Deposit thickness over the hillshade, per run.
 Figure deposit_figure(const std::vector<RunData>& runs, PlotWorkspace& workspace);
+
+// A directory written by `talus bench accuracy` (accuracy_study.json, no summary.json).
+bool is_accuracy_study(const std::filesystem::path& directory);
+// One section per knob of the study: its figure and table (report_accuracy.cpp).
+std::vector<Figure> accuracy_study_figures(const std::filesystem::path& directory);
 
 // Shared HTML pieces of the figures.
 std::string image_html(const std::string& png_bytes, const std::string& alt_text);

@@ -1,0 +1,173 @@
+// Running the accuracy–cost study (see accuracy_study.hpp): every setting of
+// every knob, one run each (shared where two settings resolve to the same
+// scene), in this process and in the order of the plan, then the comparison
+// with each knob's reference and the outputs.
+#include "pipeline/accuracy_study.hpp"
+
+#include "dem/contact_setup.hpp"
+#include "pipeline/config.hpp"
+#include "pipeline/errors.hpp"
+#include "pipeline/run.hpp"
+
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <thread>
+
+namespace talus::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string first_line_of(const std::filesystem::path& file, const std::string& prefix = "") {
+  std::ifstream stream(file);
+  for (std::string line; std::getline(stream, line);)
+    if (line.rfind(prefix, 0) == 0) return prefix.empty() ? line : line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+StudyContext study_context(int threads) {
+  StudyContext context;
+  const std::time_t now = std::time(nullptr);
+  context.date_utc = fmt::format("{:%Y-%m-%d %H:%M} UTC", fmt::gmtime(now));
+  context.machine = fmt::format("{}, {} hardware threads", first_line_of("/proc/cpuinfo", "model name"), std::thread::hardware_concurrency());
+  context.talus_version = TALUS_VERSION;
+  context.load_average_start = first_line_of("/proc/loadavg");
+  context.threads = threads;
+  return context;
+}
+
+// "0.05" -> "0.05", "x0.25" -> "x0.25", "on, 0.1 m/s" -> "on_0.1_m_s": for directory names.
+std::string file_name_of(const std::string& text) {
+  std::string out;
+  for (const char c : text) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-') ? c : '_';
+  return out;
+}
+
+std::string text_of(const std::filesystem::path& file) {
+  std::ifstream stream(file);
+  std::stringstream text;
+  text << stream.rdbuf();
+  return text.str();
+}
+
+class StudyRunner {
+ public:
+  StudyRunner(const AccuracyStudyOptions& options, const StudyPlan& plan) : options_(options), plan_(plan) {}
+
+  KnobResult run_knob(const StudyKnob& knob) {
+    KnobResult result{knob, {}};
+    if (!knob.unavailable.empty()) {
+      std::printf("knob %s: skipped (%s)\n", knob.name.c_str(), knob.unavailable.c_str());
+      return result;
+    }
+    for (std::size_t index = 0; index < knob.settings.size(); ++index) {
+      result.settings.push_back(run_setting(knob, knob.settings[index]));
+      const SettingResult& done = result.settings.back();
+      std::printf("knob %s: %s (%zu/%zu): run-out %.2f s wall, %.0f steps%s\n", knob.name.c_str(), done.setting.label.c_str(), index + 1,
+                  knob.settings.size(), done.outcome.wall_seconds, done.outcome.steps,
+                  done.shared ? " (shared with an earlier setting)" : done.reused ? " (reused from an earlier study)" : "");
+      std::fflush(stdout);
+    }
+    const RunOutcome& reference = result.settings[knob.reference].outcome;
+    for (auto& setting : result.settings) setting.differences = compare_runs(setting.outcome, reference);
+    return result;
+  }
+
+ private:
+  SettingResult run_setting(const StudyKnob& knob, const StudySetting& setting) {
+    std::vector<std::string> overrides = plan_.overrides;
+    overrides.insert(overrides.end(), setting.overrides.begin(), setting.overrides.end());
+    const SceneConfig config = load_scene_config(plan_.scene, overrides, plan_.scenario);
+    SettingResult result;
+    result.setting = setting;
+    result.analytic = bench::run_analytic_cases(analytic_settings_of(config));
+    if (const auto earlier = done_.find(config.resolved_toml); earlier != done_.end()) {
+      result.run_directory = earlier->second.run_directory;
+      result.total_seconds = earlier->second.total_seconds;
+      result.outcome = earlier->second.outcome;
+      result.shared = true;
+      return result;
+    }
+    result.run_directory = "runs/" + knob.name + "-" + file_name_of(setting.label);
+    const auto directory = options_.output_directory / result.run_directory;
+    const bool reusable = options_.reuse_runs && std::filesystem::exists(directory / "summary.json") &&
+                          text_of(directory / "resolved_config.toml") == config.resolved_toml;
+    const auto timing_file = directory / "study_total_seconds.txt";  // the whole run's wall time, for a later --reuse-runs
+    if (reusable) {
+      result.reused = true;
+      std::ifstream timing(timing_file);
+      if (!(timing >> result.total_seconds)) result.total_seconds = std::numeric_limits<double>::quiet_NaN();
+    } else {
+      std::filesystem::remove_all(directory);
+      const auto start = Clock::now();
+      run_scene(config, RunOptions{plan_.scene.string(), directory.string(), options_.threads, overrides});
+      result.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+      std::ofstream(timing_file) << fmt::format("{:.6g}\n", result.total_seconds);
+    }
+    result.outcome = read_run_outcome(directory);
+    done_.emplace(config.resolved_toml, result);
+    return result;
+  }
+
+  const AccuracyStudyOptions& options_;
+  const StudyPlan& plan_;
+  std::map<std::string, SettingResult> done_;  // by resolved scene
+};
+
+}  // namespace
+
+bench::AnalyticSettings analytic_settings_of(const SceneConfig& config) {
+  bench::AnalyticSettings s;
+  s.safety_factor = config.time.safety_factor;
+  s.skin = config.neighbour.skin;
+  if (config.release) s.radius = 0.5 * (config.release->r_min + config.release->r_max);
+  else if (!config.balls.empty()) s.radius = config.balls.front().radius;
+  if (!config.materials.empty()) s.density = config.materials.front().density;
+  const auto& wall = config.contact.ball_wall;
+  const auto& ball = config.contact.ball_ball;
+  s.wall_normal_stiffness = wall.normal_stiffness.value_or(s.wall_normal_stiffness);
+  s.wall_shear_stiffness = wall.shear_stiffness.value_or(s.wall_normal_stiffness);
+  s.ball_normal_stiffness = ball.normal_stiffness.value_or(s.ball_normal_stiffness);
+  s.ball_shear_stiffness = ball.shear_stiffness.value_or(s.ball_normal_stiffness);
+  const auto restitution = [](const std::optional<ViscousDampingParameters>& damping, double fallback) {
+    if (!damping) return fallback;
+    return damping->restitution ? *damping->restitution : dem::restitution_from_damping_ratio(damping->normal_ratio.value_or(0.0));
+  };
+  const auto& damping = config.effects.viscous_damping;
+  s.wall_restitution = restitution(damping ? damping->ball_wall : std::nullopt, 0.5);
+  s.ball_restitution = restitution(damping ? damping->ball_ball : std::nullopt, 0.5);
+  const auto& rolling = config.effects.rolling_resistance;
+  s.sag = rolling && rolling->law == RollingResistanceLaw::Sag ? rolling->sag.value_or(0.0) : 0.0;
+  return s;
+}
+
+int run_accuracy_study(const AccuracyStudyOptions& options) {
+  if (options.threads < 1) throw InputError("bench accuracy: --threads must be at least 1");
+  const StudyPlan plan = read_study_plan(options.plan_file, options.knobs);
+  std::filesystem::create_directories(options.output_directory);
+  StudyContext context = study_context(options.threads);
+  std::printf("accuracy study: plan %s, scene %s%s, %zu knob(s), output %s\n", plan.file.string().c_str(), plan.scene.string().c_str(),
+              plan.scenario ? (" (scenario " + *plan.scenario + ")").c_str() : "", plan.knobs.size(), options.output_directory.string().c_str());
+  std::fflush(stdout);
+  const auto start = Clock::now();
+  StudyRunner runner(options, plan);
+  std::vector<KnobResult> results;
+  for (const auto& knob : plan.knobs) results.push_back(runner.run_knob(knob));
+  context.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  context.load_average_end = first_line_of("/proc/loadavg");
+  write_study_outputs(options.output_directory, plan, results, context);
+  std::printf("accuracy study: %.0f s in all; wrote %s\n", context.total_seconds,
+              (options.output_directory / "accuracy_study.md").string().c_str());
+  return 0;
+}
+
+}  // namespace talus::pipeline

@@ -1,0 +1,218 @@
+// The accuracy–cost study (`talus bench accuracy`, issue 8) in a tiny
+// configuration: the small lake slope of the coupling tests (12 balls, water at 56 m,
+// 12 s), two values of the safety factor and of the mesh tolerance, and a
+// knob whose key the schema lacks. Checks the outputs' structure (JSON, CSV,
+// markdown, PNG figures, the report's sections), the invariants (the
+// reference run differs from itself by zero; the scene's default setting is
+// run once and shared), the rolling-resistance case against the stopping
+// distance computed here from the paper's Eqs. 9-16, and the first-order
+// convergence of the restitution error in the time step. Also the L1
+// difference of two entered-mass curves against a hand-computed value.
+#include "pipeline/accuracy_metrics.hpp"
+#include "pipeline/accuracy_study.hpp"
+#include "pipeline/report.hpp"
+#include "support/scratch_directory.hpp"
+#include "support/slope_rasters.hpp"
+#include "test_support.hpp"
+
+#include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_floating_point.hpp>
+#include <catch2/matchers/catch_matchers_string.hpp>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+using namespace talus;
+using Catch::Matchers::ContainsSubstring;
+using Catch::Matchers::WithinAbs;
+using Catch::Matchers::WithinRel;
+
+namespace {
+
+constexpr double sag = 0.01, r_min = 1.5, r_max = 2.0;  // m
+
+std::string scene_text() {
+  return R"(
+[scene]
+name = "tiny_study"
+[time]
+duration = 12.0
+safety_factor = 0.2
+[output]
+energy_interval = 0.0
+snapshot_interval = 0.0
+[neighbour]
+skin = 0.5
+[[material]]
+name = "rock"
+density = 2650.0
+[contact.ball_ball]
+normal_stiffness = 4e8
+shear_stiffness = 3e8
+[contact.ball_wall]
+normal_stiffness = 4e8
+shear_stiffness = 3e8
+friction = 0.2
+[effects.gravity]
+[effects.viscous_damping.ball_ball]
+restitution = 0.5
+[effects.viscous_damping.ball_wall]
+restitution = 0.5
+[effects.rolling_resistance]
+law = "sag"
+sag = 0.01
+[terrain]
+dtm = "terrain.asc"
+detachment = "detachment.asc"
+mesh_tolerance = 0.2
+[water]
+level = 56.0
+[effects.water]
+cell_size = 20.0
+output_interval = 0.5
+[release]
+r_min = 1.5
+r_max = 2.0
+ball_count = 12
+)";
+}
+
+const char* plan_text = R"(
+[study]
+scene = "scene.toml"
+[[knob]]
+name = "safety_factor"
+description = "time-step safety factor"
+key = "time.safety_factor"
+values = [0.1, 0.2]
+reference = 0.1
+[[knob]]
+name = "mesh_tolerance"
+key = "terrain.mesh_tolerance"
+values = [0.2, 1.0]
+reference = 0.2
+[[knob]]
+name = "future"
+requires = ["nonexistent_table.enabled"]
+[[knob.setting]]
+label = "off"
+[[knob.setting]]
+label = "on"
+)";
+
+void write_inputs(const test::ScratchDirectory& scratch) {
+  scratch.write("terrain.asc", test::slope_grid(false));
+  scratch.write("terrain.prj", test::utm_33_north_prj);
+  scratch.write("detachment.asc", test::slope_grid(true));
+  scratch.write("detachment.prj", test::utm_33_north_prj);
+  scratch.write("scene.toml", scene_text());
+  scratch.write("plan.toml", plan_text);
+}
+
+nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream stream(file);
+  return nlohmann::json::parse(stream);
+}
+
+std::string text_of(const std::filesystem::path& file) {
+  std::ifstream stream(file, std::ios::binary);
+  std::stringstream text;
+  text << stream.rdbuf();
+  return text.str();
+}
+
+const nlohmann::json& analytic_case(const nlohmann::json& setting, const std::string& name) {
+  for (const auto& a : setting.at("analytic"))
+    if (a.at("name") == name) return a;
+  FAIL("no analytic case " << name);
+  throw std::logic_error("unreachable");
+}
+
+}  // namespace
+
+TEST_CASE("accuracy study: the L1 difference of two entered-mass curves is (1/T) ∫ |a - b| dt / scale", "[fast][accuracy]") {
+  // a rises 0 -> 1 over [0, 1]; b over [1, 2]; |a - b| is a triangle of area 1 over [0, 2], then 0 to T = 3.
+  const double l1 = pipeline::normalised_l1_difference({0, 1, 2}, {0, 1, 1}, {0, 1, 2, 3}, {0, 0, 1, 1}, 2.0);
+  CHECK_THAT(l1, WithinAbs(1.0 / 3.0 / 2.0, 1e-12));
+  CHECK(pipeline::normalised_l1_difference({0, 1}, {0, 5}, {0, 1}, {0, 5}, 1.0) == 0.0);
+  CHECK(std::isnan(pipeline::normalised_l1_difference({}, {}, {0, 1}, {0, 5}, 1.0)));
+}
+
+TEST_CASE("accuracy study in a tiny configuration: tables, figures, shared runs, analytic errors and the report", "[fast][accuracy]") {
+  test::ScratchDirectory scratch("accuracy-study");
+  write_inputs(scratch);
+  const std::filesystem::path out = scratch.file("study");
+  pipeline::AccuracyStudyOptions options;
+  options.plan_file = scratch.file("plan.toml");
+  options.output_directory = out;
+  REQUIRE(pipeline::run_accuracy_study(options) == 0);
+
+  const nlohmann::json study = read_json(out / "accuracy_study.json");
+  REQUIRE(study.at("knobs").size() == 3);
+  const auto& safety = study.at("knobs")[0];
+  const auto& tolerance = study.at("knobs")[1];
+  const auto& future = study.at("knobs")[2];
+  CHECK_THAT(future.at("unavailable").get<std::string>(), ContainsSubstring("nonexistent_table.enabled"));
+  CHECK(future.at("settings").empty());
+  for (const auto* knob : {&safety, &tolerance}) {
+    const auto& settings = knob->at("settings");
+    REQUIRE(settings.size() == 2);
+    const auto& reference = settings[0];
+    CHECK(reference.at("reference") == true);
+    for (const char* key : {"entered_mass_l1", "first_entry_time_s", "runout_duration_95_s", "travel_angle_deg"})
+      if (!reference.at("differences").at(key).is_null()) CHECK(reference.at("differences").at(key) == 0.0);
+    CHECK(reference.at("outcome").at("wall_time_s").get<double>() > 0.0);
+    CHECK(reference.at("outcome").at("first_entry_time_s").is_number());  // the lake is reached: the entry figures are compared
+    const std::string name = knob->at("name");
+    const std::string csv = text_of(out / ("accuracy_" + name + ".csv"));
+    CHECK(std::count(csv.begin(), csv.end(), '\n') == 3);  // header and two settings
+    CHECK_THAT(csv, ContainsSubstring("rolling_resistance_relative_error"));
+    CHECK(text_of(out / ("accuracy_" + name + ".png")).compare(1, 3, "PNG") == 0);
+  }
+  // safety 0.2 and tolerance 0.2 are both the scene itself: one run, shared.
+  CHECK(safety.at("settings")[1].at("scene_default") == true);
+  CHECK(tolerance.at("settings")[0].at("shared") == true);
+  CHECK(tolerance.at("settings")[0].at("run_directory") == safety.at("settings")[1].at("run_directory"));
+  CHECK(tolerance.at("settings")[1].at("outcome").at("steps").get<double>() > 0.0);
+
+  // Rolling resistance by sag, r = (r_min + r_max) / 2, v0 = 10 m/s: d = v0^2 / (2 a), a = 2/7 g c_rr / (r_rr - 0.4 r).
+  const double r = 0.5 * (r_min + r_max), c_rr = std::sqrt(2 * r * sag - sag * sag), r_rr = r - sag;
+  const double exact = 100.0 / (2.0 * (2.0 / 7.0 * 9.81 * c_rr / (r_rr - 0.4 * r)));
+  const auto& fine = safety.at("settings")[0];
+  const auto& rolling = analytic_case(fine, "rolling_resistance");
+  CHECK_THAT(rolling.at("exact").get<double>(), WithinRel(exact, 1e-12));
+  CHECK_THAT(rolling.at("measured").get<double>(), WithinRel(exact, 0.01));  // the verification test's tolerance at safety 0.1
+  // The dashpot's restitution error is first order in the step: halving it about halves the error (paper Eqs. 5-8).
+  const double coarse_error = analytic_case(safety.at("settings")[1], "restitution_ball_wall").at("relative_error");
+  const double fine_error = analytic_case(fine, "restitution_ball_wall").at("relative_error");
+  INFO("restitution error at safety 0.2: " << coarse_error << ", at 0.1: " << fine_error);
+  CHECK(coarse_error / fine_error > 1.5);
+  CHECK(coarse_error / fine_error < 2.5);
+
+  const std::string markdown = text_of(out / "accuracy_study.md");
+  CHECK_THAT(markdown, ContainsSubstring("## time-step safety factor (`safety_factor`)"));
+  CHECK_THAT(markdown, ContainsSubstring("0.1 (reference)"));
+  CHECK_THAT(markdown, ContainsSubstring("Not run: the scene schema of this build has no key 'nonexistent_table.enabled'"));
+
+  const std::filesystem::path page = scratch.file("report.html");
+  pipeline::write_report({out}, page);
+  const std::string html = text_of(page);
+  CHECK_THAT(html, ContainsSubstring("id=\"accuracy-safety_factor\""));
+  CHECK_THAT(html, ContainsSubstring("id=\"accuracy-mesh_tolerance\""));
+  CHECK_THAT(html, ContainsSubstring("Not run: the scene schema"));
+  CHECK_THAT(html, ContainsSubstring("data:image/png;base64,"));
+}
+
+TEST_CASE("talus bench accuracy refuses an unknown knob naming the plan's knobs (exit 2)", "[fast][accuracy]") {
+  test::ScratchDirectory scratch("accuracy-cli");
+  write_inputs(scratch);
+  const auto result =
+      pipeline::testing::run_talus(fmt::format("bench accuracy --plan {} -o {} --knob nonsense", scratch.file("plan.toml"), scratch.file("out")));
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.output, ContainsSubstring("no knob named 'nonsense'"));
+  CHECK_THAT(result.output, ContainsSubstring("mesh_tolerance, safety_factor"));
+}
