@@ -1,8 +1,9 @@
 // The accuracy study's outputs (see accuracy_study.hpp): accuracy_study.json
 // (every figure; NaN as null), a CSV and a markdown table per knob, and one
 // figure per knob drawn by gnuplot: left, the demo run's changes against the
-// reference run (each relative to the reference's value) against its wall
-// time, with the Pareto front of the largest of them; right, the analytic
+// reference run (each relative to the reference's value) against the CPU
+// time of the whole run (on a shared machine steadier than its wall time),
+// with the Pareto front of the largest of them; right, the analytic
 // cases' relative errors against each case's wall time. Written atomically.
 #include "pipeline/accuracy_study.hpp"
 
@@ -55,7 +56,7 @@ Json setting_json(const SettingResult& s, bool reference) {
                             {"steps", a.steps}});
   return Json{{"label", s.setting.label},         {"overrides", s.setting.overrides}, {"scene_default", s.setting.is_scene_default},
               {"reference", reference},           {"shared", s.shared},               {"reused", s.reused},
-              {"run_directory", s.run_directory}, {"total_seconds", number(s.total_seconds)},
+              {"run_directory", s.run_directory}, {"total_seconds", number(s.total_seconds)}, {"cpu_seconds", number(s.cpu_seconds)},
               {"outcome", outcome_json(s.outcome)}, {"differences", differences_json(s.differences)}, {"analytic", analytic}};
 }
 
@@ -86,7 +87,7 @@ std::string study_json(const StudyPlan& plan, const std::vector<KnobResult>& kno
 std::string cell(double value, const char* format = "{:.3g}") { return std::isfinite(value) ? fmt::format(fmt::runtime(format), value) : ""; }
 
 std::string csv_text(const KnobResult& k) {
-  std::string text = "setting,scene_default,reference,run_wall_s,total_wall_s,steps,time_step_s,ball_count,stop_reason,first_entry_time_s,"
+  std::string text = "setting,scene_default,reference,run_wall_s,total_wall_s,total_cpu_s,steps,time_step_s,ball_count,stop_reason,first_entry_time_s,"
                      "runout_duration_95_s,travel_angle_deg,entered_mass_kg,entered_mass_l1,entered_mass_end_difference,"
                      "first_entry_time_difference_s,runout_duration_difference_s,travel_angle_difference_deg";
   if (!k.settings.empty())
@@ -96,8 +97,9 @@ std::string csv_text(const KnobResult& k) {
     const SettingResult& s = k.settings[i];
     const RunOutcome& o = s.outcome;
     const RunDifferences& d = s.differences;
-    text += fmt::format("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", s.setting.label, s.setting.is_scene_default ? 1 : 0,
-                        i == k.knob.reference ? 1 : 0, cell(o.wall_seconds, "{:.4g}"), cell(s.total_seconds, "{:.4g}"), cell(o.steps, "{:.0f}"),
+    text += fmt::format("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", s.setting.label, s.setting.is_scene_default ? 1 : 0,
+                        i == k.knob.reference ? 1 : 0, cell(o.wall_seconds, "{:.4g}"), cell(s.total_seconds, "{:.4g}"), cell(s.cpu_seconds, "{:.4g}"),
+                        cell(o.steps, "{:.0f}"),
                         cell(o.time_step_s, "{:.6g}"), cell(o.ball_count, "{:.0f}"), o.stop_reason, cell(o.first_entry_time_s, "{:.6g}"),
                         cell(o.runout_duration_s, "{:.6g}"), cell(o.travel_angle_deg, "{:.6g}"), cell(o.entered_mass_kg, "{:.6g}"),
                         cell(d.entered_mass_l1, "{:.6g}"), cell(d.entered_mass_end, "{:.6g}"), cell(d.first_entry_time_s, "{:.6g}"),
@@ -114,9 +116,9 @@ std::string percent(double relative) { return std::isfinite(relative) ? fmt::for
 std::string shown(double value, const char* format = "{:.3g}") { return std::isfinite(value) ? fmt::format(fmt::runtime(format), value) : "—"; }
 
 std::string markdown_table(const KnobResult& k) {
-  std::string text = "| setting | run-out wall, s | whole run, s | steps | entered-mass L1 / total | Δ first entry, s | Δ run-out (95 %), s "
+  std::string text = "| setting | run-out wall, s | whole run wall, s | whole run CPU, s | steps | entered-mass L1 / total | Δ first entry, s | Δ run-out (95 %), s "
                      "| Δ travel angle, ° |";
-  std::string rule = "|---|---|---|---|---|---|---|---|";
+  std::string rule = "|---|---|---|---|---|---|---|---|---|";
   for (const auto& a : k.settings.front().analytic) {
     text += fmt::format(" {} error |", a.name);
     rule += "---|";
@@ -126,7 +128,8 @@ std::string markdown_table(const KnobResult& k) {
     const SettingResult& s = k.settings[i];
     const std::string notes = fmt::format("{}{}", i == k.knob.reference ? " (reference)" : "", s.setting.is_scene_default ? " (default)" : "");
     const std::string whole = fmt::format("{}{}", shown(s.total_seconds, "{:.1f}"), s.shared ? " (same run as above)" : "");
-    text += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} | {} |", s.setting.label, notes, shown(s.outcome.wall_seconds, "{:.1f}"), whole,
+    text += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} | {} | {} |", s.setting.label, notes, shown(s.outcome.wall_seconds, "{:.1f}"), whole,
+                        shown(s.cpu_seconds, "{:.1f}"),
                         shown(s.outcome.steps, "{:.0f}"), shown(s.differences.entered_mass_l1), shown(s.differences.first_entry_time_s),
                         shown(s.differences.runout_duration_s), shown(s.differences.travel_angle_deg));
     for (const auto& a : s.analytic) text += fmt::format(" {} |", percent(a.relative_error));
@@ -138,7 +141,8 @@ std::string markdown_table(const KnobResult& k) {
 std::string study_markdown(const StudyPlan& plan, const std::vector<KnobResult>& knobs, const StudyContext& c) {
   std::string text = fmt::format(
       "# Accuracy–cost study\n\nScene {}{}, {} thread(s) per run; {}; talus {}; {}; load average at the start {}, at the end {}; "
-      "{:.0f} s in all. Wall times were measured in this one session, one run at a time.\n\n"
+      "{:.0f} s in all. Wall and CPU times were measured in this one session, one run at a time; the figures plot the CPU time of "
+      "the whole run (set-up included), steadier than wall time on a shared machine.\n\n"
       "Differences are against each knob's reference run (the finest setting). Analytic errors are relative to the exact values "
       "(restitution of a ball–wall and a head-on ball–ball impact in the full dashpot mode, a = 5/7 g sin θ on a 35° incline, "
       "the stopping distance under rolling resistance by sag), with the setting's time step factor, skin, stiffnesses, restitution, "
@@ -172,11 +176,11 @@ std::string figure_script(const KnobResult& k, const TemporaryDirectory& directo
       double largest = std::nan("");
       for (const double v : values) {
         if (std::isfinite(v)) largest = std::isfinite(largest) ? std::max(largest, v) : v;
-        demo_points += std::isfinite(v) && std::isfinite(s.outcome.wall_seconds);
+        demo_points += std::isfinite(v) && std::isfinite(s.cpu_seconds);
       }
-      demo += fmt::format("{} {} {} {} {} \"{}\"\n", s.outcome.wall_seconds, plotted(values[0]), plotted(values[1]), plotted(values[2]),
+      demo += fmt::format("{} {} {} {} {} \"{}\"\n", s.cpu_seconds, plotted(values[0]), plotted(values[1]), plotted(values[2]),
                           plotted(values[3]), s.setting.label);
-      if (std::isfinite(largest) && std::isfinite(s.outcome.wall_seconds)) costs.emplace_back(s.outcome.wall_seconds, plotted(largest));
+      if (std::isfinite(largest) && std::isfinite(s.cpu_seconds)) costs.emplace_back(s.cpu_seconds, plotted(largest));
     }
     for (const auto& a : s.analytic) {
       analytic += fmt::format("{} {} ", a.wall_seconds, plotted(a.relative_error));
@@ -197,8 +201,12 @@ std::string figure_script(const KnobResult& k, const TemporaryDirectory& directo
   std::string script = png_terminal(directory, name, 1300, 520);
   script += fmt::format("set multiplot layout 1,2 title {}\nset logscale xy\nset grid\nset format y '%.0e'\nset key bottom left box opaque\n",
                         gnuplot_quoted(k.knob.description));
-  script += "set xlabel 'demo run-out wall time, s'\nset ylabel 'change against the reference run (relative)'\nset title "
+  script += "set xlabel 'CPU time of the whole demo run (set-up included), s'\nset ylabel 'change against the reference run (relative)'\nset title "
             + gnuplot_quoted("demo run-out, reference " + k.settings[k.knob.reference].setting.label) + "\n";
+  if (const double reference_time = k.settings[k.knob.reference].cpu_seconds; std::isfinite(reference_time) && reference_time > 0.0)
+    script += fmt::format("set arrow 1 from {0}, graph 0 to {0}, graph 1 nohead dt 3 lc rgb 'gray40'\n"
+                          "set label 2 'reference' at {0}, graph 0.95 right offset -0.5,0 textcolor rgb 'gray40'\n",
+                          reference_time);
   if (demo_points == 0) script += "set xrange [1:10]\nset yrange [1e-6:1]\nset label 1 'no differences to plot' at graph 0.3,0.5\nplot 1/0 notitle\nunset label 1\n";
   else
     script += fmt::format("plot {0} using 1:2 with linespoints pt 7 title 'entered-mass curve, L1 / total mass', {0} using 1:3 with linespoints pt 5 "
@@ -206,7 +214,7 @@ std::string figure_script(const KnobResult& k, const TemporaryDirectory& directo
                           "linespoints pt 11 title 'travel angle', {1} using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'Pareto front "
                           "(largest change)', {0} using 1:2:6 with labels offset 1,1 font ',8' notitle\n",
                           demo_file, front_file);
-  script += "set xrange [*:*]\nset yrange [*:*]\nset xlabel 'analytic case wall time, s'\nset ylabel 'relative error against the exact value'\n"
+  script += "unset arrow 1\nunset label 2\nset xrange [*:*]\nset yrange [*:*]\nset xlabel 'analytic case wall time, s'\nset ylabel 'relative error against the exact value'\n"
             "set title 'analytic cases'\n";
   if (analytic_points == 0 || k.settings.front().analytic.empty()) {
     script += "set xrange [1e-3:1]\nset yrange [1e-6:1]\nplot 1/0 notitle\n";
@@ -216,6 +224,7 @@ std::string figure_script(const KnobResult& k, const TemporaryDirectory& directo
     for (std::size_t c = 0; c < cases.size(); ++c)
       plots += fmt::format("{}{} using {}:{} with linespoints pt {} title {}", c ? ", " : "", analytic_file, 2 * c + 1, 2 * c + 2, 5 + 2 * c,
                            gnuplot_quoted(cases[c].name));
+    plots += fmt::format(", {} using 1:2:{} with labels offset 1,1 font ',8' notitle", analytic_file, 2 * cases.size() + 1);
     script += "plot " + plots + "\n";
   }
   return script + "unset multiplot\n";

@@ -59,6 +59,13 @@ std::string text_of(const std::filesystem::path& file) {
   return text.str();
 }
 
+// CPU time of this process (every thread), s.
+double process_cpu_seconds() {
+  timespec now{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
+}
+
 class StudyRunner {
  public:
   StudyRunner(const AccuracyStudyOptions& options, const StudyPlan& plan) : options_(options), plan_(plan) {}
@@ -72,8 +79,9 @@ class StudyRunner {
     for (std::size_t index = 0; index < knob.settings.size(); ++index) {
       result.settings.push_back(run_setting(knob, knob.settings[index]));
       const SettingResult& done = result.settings.back();
-      std::printf("knob %s: %s (%zu/%zu): run-out %.2f s wall, %.0f steps%s\n", knob.name.c_str(), done.setting.label.c_str(), index + 1,
-                  knob.settings.size(), done.outcome.wall_seconds, done.outcome.steps,
+      std::printf("knob %s: %s (%zu/%zu): run-out %.2f s wall, whole run %.2f s wall, %.2f s CPU, %.0f steps%s\n", knob.name.c_str(),
+                  done.setting.label.c_str(), index + 1, knob.settings.size(), done.outcome.wall_seconds, done.total_seconds, done.cpu_seconds,
+                  done.outcome.steps,
                   done.shared ? " (shared with an earlier setting)" : done.reused ? " (reused from an earlier study)" : "");
       std::fflush(stdout);
     }
@@ -93,6 +101,7 @@ class StudyRunner {
     if (const auto earlier = done_.find(config.resolved_toml); earlier != done_.end()) {
       result.run_directory = earlier->second.run_directory;
       result.total_seconds = earlier->second.total_seconds;
+      result.cpu_seconds = earlier->second.cpu_seconds;
       result.outcome = earlier->second.outcome;
       result.shared = true;
       return result;
@@ -101,17 +110,19 @@ class StudyRunner {
     const auto directory = options_.output_directory / result.run_directory;
     const bool reusable = options_.reuse_runs && std::filesystem::exists(directory / "summary.json") &&
                           text_of(directory / "resolved_config.toml") == config.resolved_toml;
-    const auto timing_file = directory / "study_total_seconds.txt";  // the whole run's wall time, for a later --reuse-runs
+    const auto timing_file = directory / "study_timing.txt";  // the whole run's wall and CPU time, for a later --reuse-runs
     if (reusable) {
       result.reused = true;
       std::ifstream timing(timing_file);
-      if (!(timing >> result.total_seconds)) result.total_seconds = std::numeric_limits<double>::quiet_NaN();
+      if (!(timing >> result.total_seconds >> result.cpu_seconds)) result.total_seconds = result.cpu_seconds = std::numeric_limits<double>::quiet_NaN();
     } else {
       std::filesystem::remove_all(directory);
       const auto start = Clock::now();
+      const double cpu_start = process_cpu_seconds();
       run_scene(config, RunOptions{plan_.scene.string(), directory.string(), options_.threads, overrides});
+      result.cpu_seconds = process_cpu_seconds() - cpu_start;
       result.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-      std::ofstream(timing_file) << fmt::format("{:.6g}\n", result.total_seconds);
+      std::ofstream(timing_file) << fmt::format("{:.6g} {:.6g}\n", result.total_seconds, result.cpu_seconds);
     }
     result.outcome = read_run_outcome(directory);
     done_.emplace(config.resolved_toml, result);

@@ -38,6 +38,7 @@ struct SettingResult {
   bool shared = false;         // the same scene as an earlier setting: its run is reused
   bool reused = false;         // taken from an earlier study (reuse_runs)
   double total_seconds = 0.0;  // s, wall time of the whole run including set-up (ingest, mesh, packing when not cached)
+  double cpu_seconds = 0.0;    // s, CPU time of the whole run (this process): the cost on a shared, loaded machine
   RunOutcome outcome;
   RunDifferences differences;  // against the knob's reference
   std::vector<bench::AnalyticResult> analytic;

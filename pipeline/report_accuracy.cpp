@@ -29,7 +29,7 @@ std::string percent_cell(const Json& value) {
 
 std::string knob_table(const Json& knob) {
   const Json& settings = knob.at("settings");
-  std::string head = "<tr><th>setting</th><th>run-out wall, s</th><th>steps</th><th>entered-mass L1 / total</th><th>\u0394 first entry, s</th>"
+  std::string head = "<tr><th>setting</th><th>run-out wall, s</th><th>whole run CPU, s</th><th>steps</th><th>entered-mass L1 / total</th><th>\u0394 first entry, s</th>"
                      "<th>\u0394 run-out (95 %), s</th><th>\u0394 travel angle, \u00b0</th>";
   for (const auto& a : settings.at(0).at("analytic")) head += fmt::format("<th>{} error</th>", escape_html(a.at("name").get<std::string>()));
   std::string rows;
@@ -39,8 +39,8 @@ std::string knob_table(const Json& knob) {
     std::string label = s.at("label").get<std::string>();
     if (s.at("reference").get<bool>()) label += " (reference)";
     if (s.at("scene_default").get<bool>()) label += " (default)";
-    rows += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>", escape_html(label),
-                        number_cell(o.at("wall_time_s"), "{:.1f}"), number_cell(o.at("steps"), "{:.0f}"), number_cell(d.at("entered_mass_l1")),
+    rows += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>", escape_html(label),
+                        number_cell(o.at("wall_time_s"), "{:.1f}"), number_cell(s.at("cpu_seconds"), "{:.1f}"), number_cell(o.at("steps"), "{:.0f}"), number_cell(d.at("entered_mass_l1")),
                         number_cell(d.at("first_entry_time_s")), number_cell(d.at("runout_duration_95_s")), number_cell(d.at("travel_angle_deg")));
     for (const auto& a : s.at("analytic")) rows += fmt::format("<td>{}</td>", percent_cell(a.at("relative_error")));
     rows += "</tr>\n";

@@ -166,6 +166,7 @@ TEST_CASE("accuracy study in a tiny configuration: tables, figures, shared runs,
     for (const char* key : {"entered_mass_l1", "first_entry_time_s", "runout_duration_95_s", "travel_angle_deg"})
       if (!reference.at("differences").at(key).is_null()) CHECK(reference.at("differences").at(key) == 0.0);
     CHECK(reference.at("outcome").at("wall_time_s").get<double>() > 0.0);
+    CHECK(reference.at("cpu_seconds").get<double>() > 0.0);
     CHECK(reference.at("outcome").at("first_entry_time_s").is_number());  // the lake is reached: the entry figures are compared
     const std::string name = knob->at("name");
     const std::string csv = text_of(out / ("accuracy_" + name + ".csv"));
