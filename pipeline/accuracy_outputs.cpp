@@ -55,7 +55,7 @@ Json setting_json(const SettingResult& s, bool reference) {
                             {"wall_seconds", number(a.wall_seconds)},
                             {"steps", a.steps}});
   return Json{{"label", s.setting.label},         {"overrides", s.setting.overrides}, {"scene_default", s.setting.is_scene_default},
-              {"reference", reference},           {"shared", s.shared},               {"reused", s.reused},
+              {"reference", reference},           {"shared", s.shared},               {"reused", s.reused},  {"error", s.error},
               {"run_directory", s.run_directory}, {"total_seconds", number(s.total_seconds)}, {"cpu_seconds", number(s.cpu_seconds)},
               {"outcome", outcome_json(s.outcome)}, {"differences", differences_json(s.differences)}, {"analytic", analytic}};
 }
@@ -72,10 +72,11 @@ std::string study_json(const StudyPlan& plan, const std::vector<KnobResult>& kno
            {"knobs", Json::array()}};
   for (const auto& k : knobs) {
     Json settings = Json::array();
-    for (std::size_t i = 0; i < k.settings.size(); ++i) settings.push_back(setting_json(k.settings[i], i == k.knob.reference));
+    for (std::size_t i = 0; i < k.settings.size(); ++i) settings.push_back(setting_json(k.settings[i], i == k.reference));
     out["knobs"].push_back(Json{{"name", k.knob.name},
                                 {"description", k.knob.description},
-                                {"reference", k.knob.settings[k.knob.reference].label},
+                                {"reference", k.knob.settings[k.reference].label},
+                                {"reference_note", k.reference_note},
                                 {"unavailable", k.knob.unavailable},
                                 {"figure", k.settings.empty() ? "" : "accuracy_" + k.knob.name + ".png"},
                                 {"table", k.settings.empty() ? "" : "accuracy_" + k.knob.name + ".csv"},
@@ -98,7 +99,7 @@ std::string csv_text(const KnobResult& k) {
     const RunOutcome& o = s.outcome;
     const RunDifferences& d = s.differences;
     text += fmt::format("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", s.setting.label, s.setting.is_scene_default ? 1 : 0,
-                        i == k.knob.reference ? 1 : 0, cell(o.wall_seconds, "{:.4g}"), cell(s.total_seconds, "{:.4g}"), cell(s.cpu_seconds, "{:.4g}"),
+                        i == k.reference ? 1 : 0, cell(o.wall_seconds, "{:.4g}"), cell(s.total_seconds, "{:.4g}"), cell(s.cpu_seconds, "{:.4g}"),
                         cell(o.steps, "{:.0f}"),
                         cell(o.time_step_s, "{:.6g}"), cell(o.ball_count, "{:.0f}"), o.stop_reason, cell(o.first_entry_time_s, "{:.6g}"),
                         cell(o.runout_duration_s, "{:.6g}"), cell(o.travel_angle_deg, "{:.6g}"), cell(o.entered_mass_kg, "{:.6g}"),
@@ -126,7 +127,8 @@ std::string markdown_table(const KnobResult& k) {
   text += "\n" + rule + "\n";
   for (std::size_t i = 0; i < k.settings.size(); ++i) {
     const SettingResult& s = k.settings[i];
-    const std::string notes = fmt::format("{}{}", i == k.knob.reference ? " (reference)" : "", s.setting.is_scene_default ? " (default)" : "");
+    const std::string notes = fmt::format("{}{}{}", i == k.reference ? " (reference)" : "", s.setting.is_scene_default ? " (default)" : "",
+                                          s.error.empty() ? "" : " (failed: " + s.error + ")");
     const std::string whole = fmt::format("{}{}", shown(s.total_seconds, "{:.1f}"), s.shared ? " (same run as above)" : "");
     text += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} | {} | {} |", s.setting.label, notes, shown(s.outcome.wall_seconds, "{:.1f}"), whole,
                         shown(s.cpu_seconds, "{:.1f}"),
@@ -155,6 +157,7 @@ std::string study_markdown(const StudyPlan& plan, const std::vector<KnobResult>&
       text += fmt::format("Not run: {}.\n", k.knob.unavailable);
       continue;
     }
+    if (!k.reference_note.empty()) text += fmt::format("Note: {}.\n\n", k.reference_note);
     text += markdown_table(k) + fmt::format("\n![{0}](accuracy_{1}.png)\n\nFull table: `accuracy_{1}.csv`.\n", k.knob.description, k.knob.name);
   }
   return text;
@@ -170,7 +173,7 @@ std::string figure_script(const KnobResult& k, const TemporaryDirectory& directo
   std::vector<std::pair<double, double>> costs;  // (time, largest error) of every non-reference setting
   for (std::size_t i = 0; i < k.settings.size(); ++i) {
     const SettingResult& s = k.settings[i];
-    if (i != k.knob.reference) {
+    if (i != k.reference) {
       const RunDifferences& d = s.differences;
       const double values[] = {d.entered_mass_l1, d.first_entry_time_relative, d.runout_duration_relative, d.travel_angle_relative};
       double largest = std::nan("");
@@ -202,8 +205,8 @@ std::string figure_script(const KnobResult& k, const TemporaryDirectory& directo
   script += fmt::format("set multiplot layout 1,2 title {}\nset logscale xy\nset grid\nset format y '%.0e'\nset key bottom left box opaque\n",
                         gnuplot_quoted(k.knob.description));
   script += "set xlabel 'CPU time of the whole demo run (set-up included), s'\nset ylabel 'change against the reference run (relative)'\nset title "
-            + gnuplot_quoted("demo run-out, reference " + k.settings[k.knob.reference].setting.label) + "\n";
-  if (const double reference_time = k.settings[k.knob.reference].cpu_seconds; std::isfinite(reference_time) && reference_time > 0.0)
+            + gnuplot_quoted("demo run-out, reference " + k.settings[k.reference].setting.label) + "\n";
+  if (const double reference_time = k.settings[k.reference].cpu_seconds; std::isfinite(reference_time) && reference_time > 0.0)
     script += fmt::format("set arrow 1 from {0}, graph 0 to {0}, graph 1 nohead dt 3 lc rgb 'gray40'\n"
                           "set label 2 'reference' at {0}, graph 0.95 right offset -0.5,0 textcolor rgb 'gray40'\n",
                           reference_time);

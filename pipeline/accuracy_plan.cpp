@@ -79,6 +79,12 @@ StudySetting numeric_setting(const KnobContext& context, const toml::table& knob
   StudySetting setting{number_label(value), {}, false};
   if (const auto key = knob["key"].value<std::string>()) {
     setting.overrides.push_back(*key + "=" + toml_text(value_node));
+    const auto base_node = toml::at_path(context.resolved, *key);
+    if (!base_node) {  // an optional key the scene leaves out (time.dt): no scene default among the values
+      if (knob.contains("scale_with_radius") || knob.contains("scale_inverse_with_radius"))
+        throw InputError(fmt::format("{}: scaling with the radius needs the scene's own '{}'", context.label, *key));
+      return setting;
+    }
     const double base = resolved_number(context.resolved, *key, context.label);
     setting.is_scene_default = std::abs(value - base) <= 1e-12 * std::abs(base);
     const double radius_factor = std::cbrt(base / value);  // ball count N: (N0 / N)^(1/3)

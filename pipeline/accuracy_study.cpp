@@ -66,12 +66,35 @@ double process_cpu_seconds() {
   return static_cast<double>(now.tv_sec) + 1e-9 * static_cast<double>(now.tv_nsec);
 }
 
+RunOutcome failed_outcome() {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  RunOutcome o;
+  o.wall_seconds = o.steps = o.ball_count = o.total_mass_kg = o.time_step_s = nan;
+  o.first_entry_time_s = o.runout_duration_s = o.travel_angle_deg = o.entered_mass_kg = nan;
+  o.stop_reason = "failed";
+  return o;
+}
+
+// The plan's reference, or where its run failed the nearest setting (in the plan's order) whose run did not.
+std::size_t usable_reference(KnobResult& result, std::size_t planned) {
+  if (result.settings[planned].error.empty()) return planned;
+  for (std::size_t distance = 1; distance < result.settings.size(); ++distance)
+    for (const std::size_t index : {planned - distance, planned + distance})
+      if (index < result.settings.size() && result.settings[index].error.empty()) {
+        result.reference_note = fmt::format("the reference {} failed ({}); compared with {} instead", result.settings[planned].setting.label,
+                                            result.settings[planned].error, result.settings[index].setting.label);
+        return index;
+      }
+  result.reference_note = "every run failed";
+  return planned;
+}
+
 class StudyRunner {
  public:
   StudyRunner(const AccuracyStudyOptions& options, const StudyPlan& plan) : options_(options), plan_(plan) {}
 
   KnobResult run_knob(const StudyKnob& knob) {
-    KnobResult result{knob, {}};
+    KnobResult result{knob, {}, knob.reference, {}};
     if (!knob.unavailable.empty()) {
       std::printf("knob %s: skipped (%s)\n", knob.name.c_str(), knob.unavailable.c_str());
       return result;
@@ -85,7 +108,8 @@ class StudyRunner {
                   done.shared ? " (shared with an earlier setting)" : done.reused ? " (reused from an earlier study)" : "");
       std::fflush(stdout);
     }
-    const RunOutcome& reference = result.settings[knob.reference].outcome;
+    result.reference = usable_reference(result, knob.reference);
+    const RunOutcome& reference = result.settings[result.reference].outcome;
     for (auto& setting : result.settings) setting.differences = compare_runs(setting.outcome, reference);
     return result;
   }
@@ -103,6 +127,7 @@ class StudyRunner {
       result.total_seconds = earlier->second.total_seconds;
       result.cpu_seconds = earlier->second.cpu_seconds;
       result.outcome = earlier->second.outcome;
+      result.error = earlier->second.error;
       result.shared = true;
       return result;
     }
@@ -119,12 +144,22 @@ class StudyRunner {
       std::filesystem::remove_all(directory);
       const auto start = Clock::now();
       const double cpu_start = process_cpu_seconds();
-      run_scene(config, RunOptions{plan_.scene.string(), directory.string(), options_.threads, overrides});
+      try {
+        run_scene(config, RunOptions{plan_.scene.string(), directory.string(), options_.threads, overrides});
+      } catch (const RunInterrupted&) {
+        throw;
+      } catch (const std::exception& failure) {  // recorded, and the study goes on
+        result.error = failure.what();
+      }
       result.cpu_seconds = process_cpu_seconds() - cpu_start;
       result.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
       std::ofstream(timing_file) << fmt::format("{:.6g} {:.6g}\n", result.total_seconds, result.cpu_seconds);
     }
-    result.outcome = read_run_outcome(directory);
+    if (result.error.empty()) result.outcome = read_run_outcome(directory);
+    else {
+      result.outcome = failed_outcome();
+      std::printf("knob %s: %s failed: %s\n", knob.name.c_str(), setting.label.c_str(), result.error.c_str());
+    }
     done_.emplace(config.resolved_toml, result);
     return result;
   }

@@ -42,11 +42,14 @@ struct SettingResult {
   RunOutcome outcome;
   RunDifferences differences;  // against the knob's reference
   std::vector<bench::AnalyticResult> analytic;
+  std::string error;  // non-empty: the run failed (the engine's message); its figures are NaN
 };
 
 struct KnobResult {
   StudyKnob knob;
   std::vector<SettingResult> settings;  // empty when the knob is unavailable
+  std::size_t reference = 0;            // the reference used: the plan's, or where its run failed the nearest setting that ran
+  std::string reference_note;           // why the reference differs from the plan's
 };
 
 // What the study ran on, recorded with its figures.

@@ -39,6 +39,7 @@ std::string knob_table(const Json& knob) {
     std::string label = s.at("label").get<std::string>();
     if (s.at("reference").get<bool>()) label += " (reference)";
     if (s.at("scene_default").get<bool>()) label += " (default)";
+    if (s.contains("error") && !s.at("error").get<std::string>().empty()) label += " (failed: " + s.at("error").get<std::string>() + ")";
     rows += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>", escape_html(label),
                         number_cell(o.at("wall_time_s"), "{:.1f}"), number_cell(s.at("cpu_seconds"), "{:.1f}"), number_cell(o.at("steps"), "{:.0f}"), number_cell(d.at("entered_mass_l1")),
                         number_cell(d.at("first_entry_time_s")), number_cell(d.at("runout_duration_95_s")), number_cell(d.at("travel_angle_deg")));

@@ -1,7 +1,7 @@
 // The accuracy–cost study (`talus bench accuracy`, issue 8) in a tiny
 // configuration: the small lake slope of the coupling tests (12 balls, water at 56 m,
 // 12 s), two values of the safety factor and of the mesh tolerance, and a
-// knob whose key the schema lacks. Checks the outputs' structure (JSON, CSV,
+// knob whose key the schema lacks, and one whose reference run fails. Checks the outputs' structure (JSON, CSV,
 // markdown, PNG figures, the report's sections), the invariants (the
 // reference run differs from itself by zero; the scene's default setting is
 // run once and shared), the rolling-resistance case against the stopping
@@ -96,6 +96,11 @@ key = "terrain.mesh_tolerance"
 values = [0.2, 1.0]
 reference = 0.2
 [[knob]]
+name = "dt"
+key = "time.dt"
+values = [1.0, 0.005]
+reference = 1.0
+[[knob]]
 name = "future"
 requires = ["nonexistent_table.enabled"]
 [[knob.setting]]
@@ -152,10 +157,17 @@ TEST_CASE("accuracy study in a tiny configuration: tables, figures, shared runs,
   REQUIRE(pipeline::run_accuracy_study(options) == 0);
 
   const nlohmann::json study = read_json(out / "accuracy_study.json");
-  REQUIRE(study.at("knobs").size() == 3);
+  REQUIRE(study.at("knobs").size() == 4);
   const auto& safety = study.at("knobs")[0];
   const auto& tolerance = study.at("knobs")[1];
-  const auto& future = study.at("knobs")[2];
+  const auto& dt = study.at("knobs")[2];
+  const auto& future = study.at("knobs")[3];
+  // A run that fails (dt over the stable limit, found when the run starts) is recorded, and the study goes on with
+  // the nearest setting that ran as the reference.
+  CHECK_THAT(dt.at("settings")[0].at("error").get<std::string>(), ContainsSubstring("stable limit"));
+  CHECK(dt.at("settings")[0].at("outcome").at("wall_time_s").is_null());
+  CHECK(dt.at("settings")[1].at("reference") == true);
+  CHECK_THAT(dt.at("reference_note").get<std::string>(), ContainsSubstring("compared with 0.005 instead"));
   CHECK_THAT(future.at("unavailable").get<std::string>(), ContainsSubstring("nonexistent_table.enabled"));
   CHECK(future.at("settings").empty());
   for (const auto* knob : {&safety, &tolerance}) {
@@ -215,5 +227,5 @@ TEST_CASE("talus bench accuracy refuses an unknown knob naming the plan's knobs 
       pipeline::testing::run_talus(fmt::format("bench accuracy --plan {} -o {} --knob nonsense", scratch.file("plan.toml"), scratch.file("out")));
   CHECK(result.exit_code == 2);
   CHECK_THAT(result.output, ContainsSubstring("no knob named 'nonsense'"));
-  CHECK_THAT(result.output, ContainsSubstring("mesh_tolerance, safety_factor"));
+  CHECK_THAT(result.output, ContainsSubstring("dt, future, mesh_tolerance, safety_factor"));
 }
