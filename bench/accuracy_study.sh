@@ -4,8 +4,9 @@
 # (the demo scene, every knob; one thread per run, one run at a time) into
 # OUT_DIR (default runs/accuracy), then copies its tables and figures
 # (accuracy_study.md, .json, accuracy_*.csv, accuracy_*.png) into
-# bench/results/accuracy/, where RESULTS.md shows them. About 35 to 60 minutes
-# on the 2-core development machine, depending on its load.
+# bench/results/accuracy/, where RESULTS.md shows them. About 15 minutes of
+# CPU time on the 2-core development machine: 15 to 20 minutes when it is quiet,
+# about an hour under the load of three other sessions.
 # Usage (from the repository root, after building talus):
 #   bench/accuracy_study.sh [BUILD_DIR] [OUT_DIR] [-- extra talus bench arguments, e.g. --knob safety_factor]
 set -euo pipefail

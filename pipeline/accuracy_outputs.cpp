@@ -129,7 +129,7 @@ std::string markdown_table(const KnobResult& k) {
     const SettingResult& s = k.settings[i];
     const std::string notes = fmt::format("{}{}{}", i == k.reference ? " (reference)" : "", s.setting.is_scene_default ? " (default)" : "",
                                           s.error.empty() ? "" : " (failed: " + s.error + ")");
-    const std::string whole = fmt::format("{}{}", shown(s.total_seconds, "{:.1f}"), s.shared ? " (same run as above)" : "");
+    const std::string whole = fmt::format("{}{}", shown(s.total_seconds, "{:.1f}"), s.shared ? " (shared run)" : "");
     text += fmt::format("| {}{} | {} | {} | {} | {} | {} | {} | {} | {} |", s.setting.label, notes, shown(s.outcome.wall_seconds, "{:.1f}"), whole,
                         shown(s.cpu_seconds, "{:.1f}"),
                         shown(s.outcome.steps, "{:.0f}"), shown(s.differences.entered_mass_l1), shown(s.differences.first_entry_time_s),

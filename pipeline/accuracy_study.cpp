@@ -133,13 +133,16 @@ class StudyRunner {
     }
     result.run_directory = "runs/" + knob.name + "-" + file_name_of(setting.label);
     const auto directory = options_.output_directory / result.run_directory;
-    const bool reusable = options_.reuse_runs && std::filesystem::exists(directory / "summary.json") &&
+    const auto error_file = directory / "study_error.txt";  // a failed run's message, for a later --reuse-runs
+    const bool reusable = options_.reuse_runs &&
+                          (std::filesystem::exists(directory / "summary.json") || std::filesystem::exists(error_file)) &&
                           text_of(directory / "resolved_config.toml") == config.resolved_toml;
     const auto timing_file = directory / "study_timing.txt";  // the whole run's wall and CPU time, for a later --reuse-runs
     if (reusable) {
       result.reused = true;
       std::ifstream timing(timing_file);
       if (!(timing >> result.total_seconds >> result.cpu_seconds)) result.total_seconds = result.cpu_seconds = std::numeric_limits<double>::quiet_NaN();
+      if (std::filesystem::exists(error_file)) result.error = text_of(error_file);
     } else {
       std::filesystem::remove_all(directory);
       const auto start = Clock::now();
@@ -150,6 +153,7 @@ class StudyRunner {
         throw;
       } catch (const std::exception& failure) {  // recorded, and the study goes on
         result.error = failure.what();
+        std::ofstream(error_file) << result.error;
       }
       result.cpu_seconds = process_cpu_seconds() - cpu_start;
       result.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();
