@@ -151,6 +151,15 @@ std::string study_markdown(const StudyPlan& plan, const std::vector<KnobResult>&
       "radius and sag.\n",
       plan.scene.filename().string(), plan.scenario ? " (scenario " + *plan.scenario + ")" : "", c.threads, c.machine, c.talus_version,
       c.date_utc, c.load_average_start, c.load_average_end, c.total_seconds);
+  std::size_t reused = 0, runs = 0;
+  for (const auto& k : knobs)
+    for (const auto& s : k.settings) {
+      runs += !s.shared;
+      reused += s.reused && !s.shared;
+    }
+  if (reused > 0)
+    text += fmt::format("\n{} of the {} runs were taken from an earlier study (--reuse-runs): their times are from then, and the "
+                        "time and load averages above are this invocation's.\n", reused, runs);
   for (const auto& k : knobs) {
     text += fmt::format("\n## {} (`{}`)\n\n", k.knob.description, k.knob.name);
     if (k.settings.empty()) {
@@ -167,10 +176,16 @@ std::string study_markdown(const StudyPlan& plan, const std::vector<KnobResult>&
 constexpr double error_floor = 1e-6;
 double plotted(double value) { return std::isfinite(value) ? std::max(value, error_floor) : std::nan(""); }
 
-std::string figure_script(const KnobResult& k, const TemporaryDirectory& directory, const std::string& name) {
+// The figure's data: the demo changes of every non-reference setting against its CPU time, the
+// Pareto front of the largest change, and every setting's analytic errors against their wall time.
+struct FigureData {
   std::string demo, front, analytic;
   int demo_points = 0, analytic_points = 0;
-  std::vector<std::pair<double, double>> costs;  // (time, largest error) of every non-reference setting
+};
+
+FigureData figure_data(const KnobResult& k) {
+  FigureData data;
+  std::vector<std::pair<double, double>> costs;  // (CPU time, largest change) of every non-reference setting
   for (std::size_t i = 0; i < k.settings.size(); ++i) {
     const SettingResult& s = k.settings[i];
     if (i != k.reference) {
@@ -179,58 +194,69 @@ std::string figure_script(const KnobResult& k, const TemporaryDirectory& directo
       double largest = std::nan("");
       for (const double v : values) {
         if (std::isfinite(v)) largest = std::isfinite(largest) ? std::max(largest, v) : v;
-        demo_points += std::isfinite(v) && std::isfinite(s.cpu_seconds);
+        data.demo_points += std::isfinite(v) && std::isfinite(s.cpu_seconds);
       }
-      demo += fmt::format("{} {} {} {} {} \"{}\"\n", s.cpu_seconds, plotted(values[0]), plotted(values[1]), plotted(values[2]),
-                          plotted(values[3]), s.setting.label);
+      data.demo += fmt::format("{} {} {} {} {} \"{}\"\n", s.cpu_seconds, plotted(values[0]), plotted(values[1]), plotted(values[2]),
+                               plotted(values[3]), s.setting.label);
       if (std::isfinite(largest) && std::isfinite(s.cpu_seconds)) costs.emplace_back(s.cpu_seconds, plotted(largest));
     }
     for (const auto& a : s.analytic) {
-      analytic += fmt::format("{} {} ", a.wall_seconds, plotted(a.relative_error));
-      analytic_points += std::isfinite(a.relative_error);
+      data.analytic += fmt::format("{} {} ", a.wall_seconds, plotted(a.relative_error));
+      data.analytic_points += std::isfinite(a.relative_error);
     }
-    analytic += fmt::format("\"{}\"\n", s.setting.label);
+    data.analytic += fmt::format("\"{}\"\n", s.setting.label);
   }
   std::sort(costs.begin(), costs.end());
   double best = INFINITY;
-  for (const auto& [time, error] : costs)  // non-dominated: no cheaper setting has a smaller largest error
+  for (const auto& [time, error] : costs)  // non-dominated: no cheaper setting has a smaller largest change
     if (error < best) {
       best = error;
-      front += fmt::format("{} {}\n", time, error);
+      data.front += fmt::format("{} {}\n", time, error);
     }
-  const auto demo_file = gnuplot_quoted(directory.write(name + "-demo.dat", demo).string());
-  const auto front_file = gnuplot_quoted(directory.write(name + "-front.dat", front.empty() ? "NaN NaN\n" : front).string());
-  const auto analytic_file = gnuplot_quoted(directory.write(name + "-analytic.dat", analytic).string());
-  std::string script = png_terminal(directory, name, 1300, 520);
-  script += fmt::format("set multiplot layout 1,2 title {}\nset logscale xy\nset grid\nset format y '%.0e'\nset key bottom left box opaque\n",
-                        gnuplot_quoted(k.knob.description));
-  script += "set xlabel 'CPU time of the whole demo run (set-up included), s'\nset ylabel 'change against the reference run (relative)'\nset title "
-            + gnuplot_quoted("demo run-out, reference " + k.settings[k.reference].setting.label) + "\n";
+  if (data.front.empty()) data.front = "NaN NaN\n";
+  return data;
+}
+
+std::string demo_panel(const KnobResult& k, const FigureData& data, const std::string& demo_file, const std::string& front_file) {
+  std::string script = "set xlabel 'CPU time of the whole demo run (set-up included), s'\nset ylabel 'change against the reference run "
+                       "(relative)'\nset title " + gnuplot_quoted("demo run-out, reference " + k.settings[k.reference].setting.label) + "\n";
   if (const double reference_time = k.settings[k.reference].cpu_seconds; std::isfinite(reference_time) && reference_time > 0.0)
     script += fmt::format("set arrow 1 from {0}, graph 0 to {0}, graph 1 nohead dt 3 lc rgb 'gray40'\n"
                           "set label 2 'reference' at {0}, graph 0.95 right offset -0.5,0 textcolor rgb 'gray40'\n",
                           reference_time);
-  if (demo_points == 0) script += "set xrange [1:10]\nset yrange [1e-6:1]\nset label 1 'no differences to plot' at graph 0.3,0.5\nplot 1/0 notitle\nunset label 1\n";
-  else
-    script += fmt::format("plot {0} using 1:2 with linespoints pt 7 title 'entered-mass curve, L1 / total mass', {0} using 1:3 with linespoints pt 5 "
-                          "title 'first entry time', {0} using 1:4 with linespoints pt 9 title 'run-out duration (95 %)', {0} using 1:5 with "
-                          "linespoints pt 11 title 'travel angle', {1} using 1:2 with lines dt 2 lw 2 lc rgb 'black' title 'Pareto front "
-                          "(largest change)', {0} using 1:2:6 with labels offset 1,1 font ',8' notitle\n",
-                          demo_file, front_file);
-  script += "unset arrow 1\nunset label 2\nset xrange [*:*]\nset yrange [*:*]\nset xlabel 'analytic case wall time, s'\nset ylabel 'relative error against the exact value'\n"
-            "set title 'analytic cases'\n";
-  if (analytic_points == 0 || k.settings.front().analytic.empty()) {
-    script += "set xrange [1e-3:1]\nset yrange [1e-6:1]\nplot 1/0 notitle\n";
-  } else {
-    std::string plots;
-    const auto& cases = k.settings.front().analytic;
-    for (std::size_t c = 0; c < cases.size(); ++c)
-      plots += fmt::format("{}{} using {}:{} with linespoints pt {} title {}", c ? ", " : "", analytic_file, 2 * c + 1, 2 * c + 2, 5 + 2 * c,
-                           gnuplot_quoted(cases[c].name));
-    plots += fmt::format(", {} using 1:2:{} with labels offset 1,1 font ',8' notitle", analytic_file, 2 * cases.size() + 1);
-    script += "plot " + plots + "\n";
-  }
-  return script + "unset multiplot\n";
+  if (data.demo_points == 0)
+    return script + "set xrange [1:10]\nset yrange [1e-6:1]\nset label 1 'no differences to plot' at graph 0.3,0.5\nplot 1/0 notitle\n"
+                    "unset label 1\nunset arrow 1\nunset label 2\n";
+  return script + fmt::format("plot {0} using 1:2 with linespoints pt 7 title 'entered-mass curve, L1 / total mass', {0} using 1:3 with "
+                              "linespoints pt 5 title 'first entry time', {0} using 1:4 with linespoints pt 9 title 'run-out duration (95 %)', "
+                              "{0} using 1:5 with linespoints pt 11 title 'travel angle', {1} using 1:2 with lines dt 2 lw 2 lc rgb 'black' "
+                              "title 'Pareto front (largest change)', {0} using 1:2:6 with labels offset 1,1 font ',8' notitle\n"
+                              "unset arrow 1\nunset label 2\n",
+                              demo_file, front_file);
+}
+
+std::string analytic_panel(const KnobResult& k, const FigureData& data, const std::string& analytic_file) {
+  std::string script = "set xrange [*:*]\nset yrange [*:*]\nset xlabel 'analytic case wall time, s'\n"
+                       "set ylabel 'relative error against the exact value'\nset title 'analytic cases'\n";
+  const auto& cases = k.settings.front().analytic;
+  if (data.analytic_points == 0 || cases.empty()) return script + "set xrange [1e-3:1]\nset yrange [1e-6:1]\nplot 1/0 notitle\n";
+  std::string plots;
+  for (std::size_t c = 0; c < cases.size(); ++c)
+    plots += fmt::format("{}{} using {}:{} with linespoints pt {} title {}", c ? ", " : "", analytic_file, 2 * c + 1, 2 * c + 2, 5 + 2 * c,
+                         gnuplot_quoted(cases[c].name));
+  plots += fmt::format(", {} using 1:2:{} with labels offset 1,1 font ',8' notitle", analytic_file, 2 * cases.size() + 1);
+  return script + "plot " + plots + "\n";
+}
+
+std::string figure_script(const KnobResult& k, const TemporaryDirectory& directory, const std::string& name) {
+  const FigureData data = figure_data(k);
+  const auto demo_file = gnuplot_quoted(directory.write(name + "-demo.dat", data.demo).string());
+  const auto front_file = gnuplot_quoted(directory.write(name + "-front.dat", data.front).string());
+  const auto analytic_file = gnuplot_quoted(directory.write(name + "-analytic.dat", data.analytic).string());
+  std::string script = png_terminal(directory, name, 1300, 520);
+  script += fmt::format("set multiplot layout 1,2 title {}\nset logscale xy\nset grid\nset format y '%.0e'\nset key bottom left box opaque\n",
+                        gnuplot_quoted(k.knob.description));
+  return script + demo_panel(k, data, demo_file, front_file) + analytic_panel(k, data, analytic_file) + "unset multiplot\n";
 }
 
 }  // namespace
