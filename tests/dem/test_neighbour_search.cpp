@@ -1,6 +1,8 @@
 // The neighbour search against brute force for polydisperse assemblies
-// (r_max / r_min = 10, ties included), its wall candidates, the half-skin
-// rebuild rule, thread-count independence, and linear cost.
+// (r_max / r_min = 10, ties included), its wall candidates (kept between
+// rebuilds for balls that did not move), the partition of the pairs when
+// balls sleep, the half-skin rebuild rule, thread-count independence, and
+// linear cost.
 #include "test_hard_support.hpp"
 
 #include "dem/parallel.hpp"
@@ -120,6 +122,74 @@ TEST_CASE("wall candidates equal brute force for planes and meshes", "[fast][nei
     total += found.size();
   }
   CHECK(total > 500);  // the test saw many candidates
+}
+
+TEST_CASE("wall candidates kept between rebuilds still hold every triangle within reach", "[fast][neighbour][mesh]") {
+  // Balls near a tilted mesh; between rebuilds some move (less than half the skin each time, as the
+  // rebuild rule guarantees), the others stay. Only the balls that moved more than half the skin
+  // since their own listing are listed anew; every list still contains each triangle within
+  // r + skin/2 of where the ball is now (valid until the next rebuild), and a ball that never moves
+  // keeps exactly its first list.
+  Particles particles = polydisperse(1200, 0.05, 0.2, 41);
+  double side = 0.0;
+  for (const auto& x : particles.position) side = std::max(side, x.maxCoeff());
+  Placement tilt;
+  tilt.rotation = Eigen::AngleAxisd(0.3, Vector3::UnitY()).toRotationMatrix();
+  tilt.translation = Vector3(0, 0, 0.5 * side);
+  const int cells = 12;
+  std::vector<Wall> walls{make_mesh_wall("terrain", mixed_diagonal_grid(cells, cells, side / cells, 4, tilt))};
+  const double skin = 0.1;
+  NeighbourSearch search(skin);
+  search.rebuild(particles, walls);
+  CHECK(search.wall_listings() == particles.size());  // the first rebuild lists everything
+  const auto first_list_of_ball_0 = std::vector<WallCandidate>(search.wall_candidates(0).begin(), search.wall_candidates(0).end());
+  std::mt19937 random(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::size_t relisted = 0;
+  for (int round = 0; round < 6; ++round) {
+    for (std::size_t i = 1; i < particles.size(); i += 2) {  // the odd balls move 0.45 skin in a random direction
+      const Vector3 direction = Vector3(u(random), u(random), u(random)).normalized();
+      particles.position[i] += 0.45 * skin * direction;
+    }
+    search.rebuild(particles, walls);
+    relisted += search.wall_listings();
+    CHECK(search.wall_listings() <= particles.size() / 2);  // the even balls never
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+      std::set<std::int32_t> listed;
+      for (const auto& c : search.wall_candidates(i)) listed.insert(c.triangle);
+      const double reach = particles.radius[i] + 0.5 * skin;
+      for (std::size_t t = 0; t < walls[0].mesh->mesh().triangle_count(); ++t)
+        if (distance_to_triangle(*walls[0].mesh, static_cast<std::int32_t>(t), particles.position[i]) < reach)
+          CHECK(listed.count(static_cast<std::int32_t>(t)) == 1);
+    }
+  }
+  CHECK(relisted > 0);
+  const auto kept = search.wall_candidates(0);
+  CHECK(std::equal(kept.begin(), kept.end(), first_list_of_ball_0.begin(), first_list_of_ball_0.end(),
+                   [](const WallCandidate& a, const WallCandidate& b) { return a.wall == b.wall && a.triangle == b.triangle; }));
+}
+
+TEST_CASE("with sleepers, the pairs of two sleepers come last and the others keep their order", "[fast][neighbour][sleep]") {
+  const Particles particles = polydisperse(3000, 0.05, 0.3, 17);
+  std::vector<std::uint8_t> asleep(particles.size(), 0);
+  for (std::size_t i = 0; i < particles.size(); ++i) asleep[i] = particles.position[i].x() < 0.5 * particles.position[0].x() + 0.3;
+  NeighbourSearch plain(0.1), partitioned(0.1);
+  plain.rebuild(particles, {});
+  partitioned.rebuild(particles, {}, asleep.data());
+  CHECK(plain.active_pair_count() == plain.pair_count());
+  REQUIRE(partitioned.pair_count() == plain.pair_count());
+  std::vector<std::pair<std::int32_t, std::int32_t>> active, resting;
+  for (std::size_t k = 0; k < plain.pair_count(); ++k) {
+    const auto pair = std::make_pair(plain.pair_first()[k], plain.pair_second()[k]);
+    (asleep[static_cast<std::size_t>(pair.first)] && asleep[static_cast<std::size_t>(pair.second)] ? resting : active).push_back(pair);
+  }
+  CHECK(!active.empty());
+  CHECK(!resting.empty());
+  CHECK(partitioned.active_pair_count() == active.size());
+  for (std::size_t k = 0; k < partitioned.pair_count(); ++k) {
+    const auto pair = std::make_pair(partitioned.pair_first()[k], partitioned.pair_second()[k]);
+    CHECK(pair == (k < active.size() ? active[k] : resting[k - active.size()]));
+  }
 }
 
 TEST_CASE("neighbour lists are rebuilt only when a ball moved more than half the skin", "[fast][neighbour]") {
