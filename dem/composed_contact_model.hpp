@@ -229,7 +229,7 @@ class ComposedContactModel final : public ContactModel {
   };
   void ball_wall_contacts(std::size_t i, Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                           bool measure_energy, WallScratch& work, DissipationTally& local, double& elastic, std::size_t& contacts,
-                          std::size_t& overflow);
+                          std::size_t& overflow, std::size_t& dropped);
   void wall_contacts_of_ball(std::size_t i, const Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                              std::vector<WallContactGeometry>& geometry, MeshContactScratch& scratch) const;
 

@@ -152,7 +152,7 @@ template <class Law>
 [[gnu::flatten]] void ComposedContactModel<Law>::ball_wall_contacts(std::size_t i, Particles& p, const NeighbourSearch& search,
                                                                     const std::vector<Wall>& walls, double dt, bool measure_energy,
                                                                     WallScratch& work, DissipationTally& local, double& elastic,
-                                                                    std::size_t& contacts, std::size_t& overflow) {
+                                                                    std::size_t& contacts, std::size_t& overflow, std::size_t& dropped) {
   constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
   std::vector<WallContactGeometry>& geometry = work.geometry;
   MeshContactScratch& scratch = work.scratch;
@@ -160,7 +160,15 @@ template <class Law>
   std::array<History, K>& histories = work.histories;
   const std::size_t old_count = walls_.count[i];
   wall_contacts_of_ball(i, p, search, walls, geometry, scratch);
-  if (geometry.size() > K) ++overflow;
+  if (geometry.size() > K) {
+    // More patches than a ball has slots (12): a ball resting in a concave fan of a TIN touches
+    // every face of it by a millimetre. The deepest K are kept (the order by depth is stable, so
+    // runs stay reproducible) and the shallow rest left out and counted; a left-out contact deeper
+    // than 5 % of the radius means a degenerate mesh or a ball gone into it, and stops the run.
+    std::stable_sort(geometry.begin(), geometry.end(), [](const WallContactGeometry& a, const WallContactGeometry& b) { return a.distance < b.distance; });
+    if (p.radius[i] - geometry[K].distance > 0.05 * p.radius[i]) ++overflow;
+    dropped += geometry.size() - K;
+  }
   const std::size_t new_count = std::min(geometry.size(), K);
   std::uint32_t used = 0;  // old slots already matched
   for (std::size_t g = 0; g < new_count; ++g) {
@@ -221,8 +229,8 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
   constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
   const std::size_t n = p.size();
   double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
-  std::size_t contacts = 0, overflow = 0;
-#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow) num_threads(thread_count_for(n))
+  std::size_t contacts = 0, overflow = 0, dropped = 0;
+#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow, dropped) num_threads(thread_count_for(n))
   {
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
     DissipationTally local;
@@ -250,7 +258,7 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
       }
       if (search.wall_candidates(i).empty() && walls_.count[i] == 0) continue;
       if (asleep != nullptr && asleep[i]) continue;  // a sleeper's wall contacts stay as they are
-      ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, local, elastic, contacts, overflow);
+      ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, local, elastic, contacts, overflow, dropped);
     }
     normal_damping += local.normal_damping;
     shear_damping += local.shear_damping;
@@ -260,13 +268,15 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
   buffered_threads_ = 1;
   if (overflow > 0)
     throw std::runtime_error(std::to_string(overflow) + " ball(s) touch more than " + std::to_string(K) +
-                             " wall patches at once; the wall mesh is degenerate or a ball is far inside it");
+                             " wall patches at once, the ones beyond the " + std::to_string(K) +
+                             " deepest by more than 5 % of the radius; the wall mesh is degenerate or a ball is far inside it");
   tally.dissipation.normal_damping += normal_damping;
   tally.dissipation.shear_damping += shear_damping;
   tally.dissipation.slip += slip;
   tally.dissipation.rolling_slip += rolling_slip;
   tally.elastic_energy += elastic;
   tally.ball_wall_contacts += contacts;
+  tally.dropped_wall_contacts += dropped;
 }
 
 }  // namespace talus::dem

@@ -20,7 +20,8 @@
 namespace talus::dem {
 
 // A ball's contacts with walls, visible to whole-step effects such as rolling
-// resistance by sag. At most `capacity` per ball; more is an error.
+// resistance by sag. At most `capacity` per ball: beyond it the deepest are
+// kept and the shallow rest left out (counted); a deep one left out is an error.
 struct WallContactRecord {
   Vector3 normal = Vector3::UnitZ();  // unit, from the wall towards the ball centre
   double normal_force = 0;            // N
@@ -29,7 +30,7 @@ struct WallContactRecord {
 };
 
 struct WallContactTable {
-  static constexpr int capacity = 6;
+  static constexpr int capacity = 12;  // a ball in a concave fan of a coarse TIN touches every face of it (7 seen in the demo at 10 m tolerance)
   std::vector<std::uint8_t> count;            // per ball
   std::vector<WallContactRecord> records;     // ball * capacity + slot
 };
@@ -53,6 +54,7 @@ struct ContactStepTally {
   DissipationTally dissipation;  // J, this step
   double elastic_energy = 0;     // J, stored in all springs now (only when asked)
   std::size_t ball_ball_contacts = 0, ball_wall_contacts = 0;
+  std::size_t dropped_wall_contacts = 0;  // shallow wall contacts beyond a ball's capacity, left out
 };
 
 class ContactModel {

@@ -95,6 +95,7 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   contact_dissipation_.slip += tally_.dissipation.slip;
   contact_dissipation_.rolling_slip += tally_.dissipation.rolling_slip;
   if (measure_energy) last_elastic_ = tally_.elastic_energy;
+  dropped_wall_contacts_ += tally_.dropped_wall_contacts;
   for (Effect* effect : body_force_effects_) effect->add_body_forces(particles_);
   for (Effect* effect : force_modifier_effects_) effect->modify_forces(particles_, dt);
 }

@@ -81,6 +81,8 @@ class Simulation {
   const NeighbourSearch& neighbour_search() const { return search_; }
   std::vector<int> contact_counts() const { return contacts_->contact_counts(particles_, search_); }
   const ContactStepTally& last_step_tally() const { return tally_; }
+  // Wall contacts left out over the run because a ball touched more patches than it has slots for.
+  std::uint64_t dropped_wall_contacts() const { return dropped_wall_contacts_; }
   // The sleeping-ball controller, or nullptr when the scene does not ask for sleeping.
   const SleepControl* sleep_control() const { return sleep_.get(); }
 
@@ -127,6 +129,7 @@ class Simulation {
   ContactStepTally tally_;
   DissipationTally contact_dissipation_;
   double last_elastic_ = 0;
+  std::uint64_t dropped_wall_contacts_ = 0;
 };
 
 }  // namespace talus::dem

@@ -116,6 +116,7 @@ void Simulation::save_state(StateArchive& archive) const {
   archive.put_value("engine/removed_energy", removed_energy_);
   archive.put_value("engine/contact_dissipation", contact_dissipation_);
   archive.put_value("engine/last_elastic", last_elastic_);
+  archive.put_value("engine/dropped_wall_contacts", dropped_wall_contacts_);
   std::vector<std::uint8_t> active;
   for (const Wall& wall : walls_) active.push_back(wall.active);
   archive.put("engine/wall_active", active);
@@ -155,6 +156,7 @@ void Simulation::restore_state(const StateArchive& archive) {
   removed_energy_ = archive.get_value<double>("engine/removed_energy");
   contact_dissipation_ = archive.get_value<DissipationTally>("engine/contact_dissipation");
   last_elastic_ = archive.get_value<double>("engine/last_elastic");
+  dropped_wall_contacts_ = archive.get_value<std::uint64_t>("engine/dropped_wall_contacts");
   particles_ = get_particles(archive);
   removed_ = get_removed(archive);
   search_.restore_state(archive);

@@ -156,6 +156,10 @@ class RunRecorder {
     log.info("stopped at t = {:.4g} s ({}): {} steps in {:.3g} s, {} balls removed, {} snapshots; outputs in {}", sim_.time(), reason,
              sim_.step_count(), wall_seconds_, sim_.removed_balls().size(), snapshots_ ? snapshots_->snapshot_count() : 0,
              directory_.string());
+    if (sim_.dropped_wall_contacts() > 0)
+      log.warn("{} shallow wall contacts were left out over the run (a ball touched more than {} patches of the mesh at once, "
+               "e.g. resting in a concave fan of a TIN; the deepest were kept)", sim_.dropped_wall_contacts(),
+               dem::WallContactTable::capacity);
     logs.check_written();  // a run whose log was lost is not complete: no summary.json
     outputs_.finish(sim_, figures.json());
   }
@@ -251,6 +255,7 @@ class RunRecorder {
     f.set("contact_model", sim_.contact_model().name());
     f.set("effects", sim_.effect_names());
     f.set("neighbour_rebuilds", static_cast<std::int64_t>(sim_.neighbour_search().rebuild_count()));
+    f.set("wall_contacts_dropped", static_cast<std::int64_t>(sim_.dropped_wall_contacts()));  // shallow ones beyond a ball's slots
     f.set("energy_initial_J", initial_energy_);
     f.set("energy_final_J", e.total());
     f.set("kinetic_energy_final_J", e.kinetic_translation + e.kinetic_rotation);
