@@ -19,13 +19,14 @@ echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(
 echo "date: $(date -u +%Y-%m-%dT%H:%MZ); commit: $(git rev-parse --short HEAD 2>/dev/null || echo unknown)"
 
 # Packs the release once (cached), so that neither timed run pays for it.
-"$build/talus" run "$config" -o "$runs/warm-up" --threads "$threads" --set time.duration=0.01 > /dev/null
+mkdir -p "$runs"
+"$build/talus" run "$config" -o "$runs/warm-up" --threads "$threads" --set time.duration=0.01 > "$runs/warm-up.log" 2>&1
 
 # figure RUN KEY: the value of KEY in RUN/summary.json (one key per line there)
 figure() { sed -n "s/^ *\"$2\": *\([^,]*\),*$/\1/p" "$1/summary.json"; }
 
-"$build/talus" run "$config" -o "$runs/sleeping" --threads "$threads" > /dev/null
-"$build/talus" run "$config" -o "$runs/awake" --threads "$threads" --set sleep.enabled=false > /dev/null
+"$build/talus" run "$config" -o "$runs/sleeping" --threads "$threads" > "$runs/sleeping.log" 2>&1
+"$build/talus" run "$config" -o "$runs/awake" --threads "$threads" --set sleep.enabled=false > "$runs/awake.log" 2>&1
 
 printf '%-34s %16s %16s\n' "figure" "sleeping" "no sleeping"
 for key in wall_time_s steps neighbour_rebuilds particle_steps_per_s balls_asleep_end sleep_events wake_events \
