@@ -29,11 +29,40 @@ std::string data_item(const std::string& path, std::size_t count, int components
                      number_type, file_name, path);
 }
 
+// File access with HDF5's metadata cache capped at 256 KiB. Its default
+// adaptive cache grows with every snapshot group written (about 24 KB each
+// for 2,500 balls) up to 32 MiB, so a long run's memory crept up by that
+// much (19 MB over the demo at ten times its duration, 752 snapshots;
+// tests/pipeline/long_run_tests.cpp); capped, it stays flat after the first
+// hundred snapshots (measured +0.6 MB from 150 to 1500 snapshots). The cache
+// changes when metadata is written, not the file's content.
+class FileAccess {
+ public:
+  FileAccess() : list_(H5Pcreate(H5P_FILE_ACCESS)) {
+    H5AC_cache_config_t config;
+    config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    check(H5Pget_mdc_config(list_, &config), "reading the metadata cache configuration");
+    config.set_initial_size = true;
+    config.initial_size = 256 * 1024;  // bytes
+    config.min_size = 128 * 1024;
+    config.max_size = 256 * 1024;
+    check(H5Pset_mdc_config(list_, &config), "capping the metadata cache");
+  }
+  ~FileAccess() { H5Pclose(list_); }
+  FileAccess(const FileAccess&) = delete;
+  FileAccess& operator=(const FileAccess&) = delete;
+  hid_t id() const { return list_; }
+
+ private:
+  hid_t list_;
+};
+
 }  // namespace
 
 SnapshotWriter::SnapshotWriter(const std::filesystem::path& run_directory) : directory_(run_directory) {
   const auto partial = (directory_ / file_name).string() + ".partial";
-  file_ = H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const FileAccess access;
+  file_ = H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.id());
   if (file_ < 0) throw InputError(fmt::format("cannot create {}", partial));
 }
 
@@ -41,7 +70,8 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& run_directory, const
                                const std::vector<std::uint64_t>& counts)
     : directory_(run_directory) {
   const auto partial = (directory_ / file_name).string() + ".partial";
-  file_ = H5Fopen(partial.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const FileAccess access;
+  file_ = H5Fopen(partial.c_str(), H5F_ACC_RDWR, access.id());
   if (file_ < 0) throw InputError(fmt::format("cannot resume: cannot open {} (the checkpoint's snapshots)", partial));
   for (std::size_t k = 0; k < times.size(); ++k) snapshots_.push_back({fmt::format("/snapshot_{:06d}", k), times[k], counts.at(k)});
   for (std::size_t k = times.size();; ++k) {  // written after the checkpoint: the resumed run writes them again
