@@ -8,7 +8,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake ninja-build pkg-config
   libeigen3-dev libgdal-dev gdal-bin libcgal-dev
   libnetcdf-dev libnetcdf-c++4-dev netcdf-bin libhdf5-dev hdf5-tools
   libtomlplusplus-dev libcli11-dev libfmt-dev libspdlog-dev nlohmann-json3-dev gnuplot-nox
