@@ -20,14 +20,18 @@
 //    decreasing (the columns one by one need not: the demo's
 //    dissipated_slip_J runs negative against dissipated_shear_damping_J);
 //  - no reheating of the deposit: kinetic energy over the last tenth of the
-//    run below reheating_fraction of its peak, translational energy below
-//    translation_reheating_fraction of it;
-//  - memory flat: from the sample at a tenth of the run's wall time to the
-//    end, VmRSS grows by less than memory_growth_bound_kib (this found HDF5's
-//    metadata cache growing with every snapshot; see snapshot_writer.cpp).
-// The bounds are stated against what the demo measured at FACTOR 10. Cost:
-// about 6 min of one core at FACTOR 10 (the packing once, then 4.9e5 steps of
-// 2,500 balls), linear in FACTOR; the test prints wall and CPU time.
+//    run (but not before the demo's own duration, when the heap still
+//    settles) below reheating_fraction of its peak, translational energy
+//    below translation_reheating_fraction of it;
+//  - memory flat: while talus steps from 10 % of the duration (as it logs
+//    its progress) to 100 %, VmRSS grows by less than memory_growth_bound_kib
+//    (this found HDF5's metadata cache growing with every snapshot; see
+//    snapshot_writer.cpp). The outputs written after the last step (the
+//    dense tsunami-source grid grows with the duration) are left out.
+// The bounds are stated against what the demo measured at FACTOR 10. Cost
+// (2-core development machine, 2026-12-12): 277 to 313 s of CPU at FACTOR 10 (the
+// packing once, then 4.9e5 steps of 2,500 balls), 89 s at FACTOR 1; FACTOR
+// must be at least 1. The test prints its wall and CPU time.
 // Hidden tag [.long]: ctest runs neither it nor any other hidden test (the
 // fast, slow and untagged specs of tests/CMakeLists.txt all leave hidden tests
 // out); run it with `build/test_pipeline "[long]"` or scripts/long-run.sh.
@@ -44,6 +48,7 @@
 #include <cstdlib>
 #include <fcntl.h>
 #include <fstream>
+#include <iterator>
 #include <iostream>
 #include <map>
 #include <regex>
@@ -64,11 +69,35 @@ constexpr double tail_drift_tolerance = 1e-4;   // of it, from the demo's own du
 constexpr double reheating_fraction = 1e-3;     // kinetic energy over the last tenth / its peak; measured 9.7e-5 (spin
                                                 // about contact normals, which no contact law damps)
 constexpr double translation_reheating_fraction = 1e-6;  // translational kinetic energy likewise; measured 7e-8
-constexpr long memory_growth_bound_kib = 8 * 1024;  // KiB after the first tenth of the run
+constexpr long memory_growth_bound_kib = 8 * 1024;  // KiB, from 10 % to 100 % of the duration
 
 struct MemorySample {
   double wall_s = 0;
   long rss_kib = 0;
+  double progress = -1;  // %, of the duration, as last logged by talus before the sample (-1: not yet)
+};
+
+// The last progress figure talus logged ("t = 12.5 s of 150 s (8.3 %), ..."), read as the console file grows.
+class ProgressReader {
+ public:
+  explicit ProgressReader(std::filesystem::path console) : console_(std::move(console)) {}
+  double latest() {
+    std::ifstream stream(console_, std::ios::binary);
+    stream.seekg(static_cast<std::streamoff>(offset_));
+    std::string text((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
+    const std::size_t complete = text.rfind('\n');
+    if (complete == std::string::npos) return latest_;
+    offset_ += complete + 1;
+    static const std::regex percent(R"(\(([0-9.]+) %\))");
+    const std::string lines = text.substr(0, complete);
+    for (std::sregex_iterator it(lines.begin(), lines.end(), percent), end; it != end; ++it) latest_ = std::stod((*it)[1]);
+    return latest_;
+  }
+
+ private:
+  std::filesystem::path console_;
+  std::size_t offset_ = 0;
+  double latest_ = -1;
 };
 
 struct ChildRun {
@@ -105,13 +134,15 @@ ChildRun run_sampled(const std::vector<std::string>& arguments, const std::files
     _exit(127);
   }
   ChildRun run;
+  ProgressReader progress(console);
   int status = 0;
   rusage usage{};
   while (true) {
     const double now = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double logged = progress.latest();
     const long rss = resident_kib(pid);
     if (wait4(pid, &status, WNOHANG, &usage) == pid) break;
-    if (rss > 0) run.memory.push_back({now, rss});
+    if (rss > 0) run.memory.push_back({now, rss, logged});
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -180,7 +211,7 @@ void check_energy(const std::map<std::string, std::vector<double>>& e, double se
     peak_kinetic = std::max(peak_kinetic, kinetic);
     worst_ledger = std::max(worst_ledger, std::abs(total[r] - total[0]));
     worst_excess = std::max(worst_excess, kinetic - available);
-    if (r >= rows - rows / 10) {
+    if (time[r] >= std::max(settled_from, 0.9 * time.back())) {  // the last tenth, once past the demo's duration
       late_kinetic = std::max(late_kinetic, kinetic);
       late_translation = std::max(late_translation, kinetic_t[r]);
     }
@@ -210,20 +241,29 @@ void check_energy(const std::map<std::string, std::vector<double>>& e, double se
   CHECK(late_translation <= translation_reheating_fraction * peak_kinetic);
 }
 
+// Memory over the stepping: from the first sample after talus logged 10 % of the duration to the last
+// before it logged 100 % (then it writes its outputs: the dense tsunami-source grid, cells x intervals,
+// whose size grows with the duration by design; that peak is printed, not bounded here).
 void check_memory(const ChildRun& run) {
-  REQUIRE(run.memory.size() >= 20);
-  const double tenth = 0.1 * run.wall_s;
-  long reference = -1, largest = 0;
+  long reference = -1, largest = 0, peak = 0;
+  std::size_t stepping = 0;
+  double reference_wall = 0;
   for (const MemorySample& sample : run.memory) {
-    if (sample.wall_s < tenth) continue;
-    if (reference < 0) reference = sample.rss_kib;
+    peak = std::max(peak, sample.rss_kib);
+    if (sample.progress < 10.0 || sample.progress >= 100.0) continue;
+    if (reference < 0) {
+      reference = sample.rss_kib;
+      reference_wall = sample.wall_s;
+    }
     largest = std::max(largest, sample.rss_kib);
+    ++stepping;
   }
-  REQUIRE(reference > 0);
-  INFO("VmRSS " << reference << " KiB at " << tenth << " s, at most " << largest << " KiB after ("
-                << run.memory.size() << " samples over " << run.wall_s << " s)");
-  std::cout << "[figure] long run: VmRSS " << reference << " KiB at a tenth of " << run.wall_s << " s, at most "
-            << largest << " KiB after, growth " << largest - reference << " KiB\n";
+  INFO("VmRSS " << reference << " KiB at " << reference_wall << " s (10 % logged), at most " << largest << " KiB up to 100 % ("
+                << stepping << " samples), peak " << peak << " KiB with the outputs, over " << run.wall_s << " s");
+  std::cout << "[figure] long run: VmRSS " << reference << " KiB at 10 % of the duration, at most " << largest
+            << " KiB up to 100 %, growth " << largest - reference << " KiB over " << stepping << " samples; peak "
+            << peak << " KiB while writing the outputs\n";
+  REQUIRE(stepping >= 20);
   CHECK(largest - reference < memory_growth_bound_kib);
 }
 
