@@ -2,10 +2,10 @@
 # The reliability part of CI, run by .ci/run after the README's test command:
 #  1. a clang build under AddressSanitizer and UndefinedBehaviorSanitizer
 #     (any report aborts the process and fails its test) in build-sanitize/,
-#     with Ninja at -O1 -g0 (-O1 keeps ASan's run time reasonable, -g0 halves
-#     the compile and link time; reports still name functions, through the
-#     symbol table): the test executables, `talus` (the pipeline tests run it)
-#     and the fuzz harnesses, not the benchmark runner;
+#     with Ninja at -O1 -g0 (-O1 keeps ASan's run time reasonable; -g0 leaves
+#     out debug information, less to compile and link, and reports still name
+#     the functions, without line numbers): the test executables, `talus` (the
+#     pipeline tests run it) and the fuzz harnesses, not the benchmark runner;
 #  2. the `fast` tests there, as in the Release build, but for those listed
 #     in slow_under_sanitizers below (each with its reason);
 #  3. the libFuzzer harnesses of fuzz/, all three side by side, each for
@@ -13,7 +13,7 @@
 #     inputs go to a scratch corpus under build-sanitize/, the repository's
 #     corpus is not changed); a crash leaves its input in
 #     build-sanitize/fuzz-findings/ and fails the run.
-# Times on the 2-core development machine: see the README (Tests and CI).
+# Times on the 2-core development machine: the README, "What CI runs".
 # Usage: bash scripts/sanitize-and-fuzz.sh [FUZZ_SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,10 +22,10 @@ build=build-sanitize
 jobs=${TALUS_CI_JOBS:-2}
 
 # Fast tests left out under the sanitizers, because each takes minutes there
-# (CPU time under ASan+UBSan, 2026-12-12; 0.5 to 2 s in the Release build)
-# and exercises no code path that the sanitized tests leave out. They run in
-# the Release build of the README's test command all the same.
-#  - the box-shaped pit: about 280 s; packs and settles several hundred balls
+# (CPU time under ASan+UBSan, 2026-12-12) and exercises no code path that the
+# sanitized tests leave out. They run in the Release build of the README's
+# test command all the same (15 s and 9 s there, on a loaded machine).
+#  - the box-shaped pit: about 280 s; packs a pit and settles the packing
 #    twice (with and without the overfilled heap);
 #  - the wedge: about 150 s; the same packer and settling between two planes.
 # The packer stays covered under the sanitizers by the smaller packing tests
