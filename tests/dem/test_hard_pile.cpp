@@ -28,7 +28,7 @@
 //    rearrangement, or a pile-wide one (an avalanche, numerical creep), fails.
 //    (Measured under clang ASan+UBSan, 2026-12-12: with this criterion the
 //    pile settles after 2.3e4 steps and rests quietly, creep 2e-8 m; with the
-//    old loose one it "settled" at 1.1e4, rearranged at 1.4e4 steps, 7 balls
+//    old loose one it "settled", then rearranged at step 1.4e4, 7 balls
 //    moving over 1 mm and 6.1 kJ of potential energy released, then settled
 //    again and rested quietly: the case this accepts. GCC: 1.9e4 steps, no
 //    rearrangement.);
