@@ -128,7 +128,12 @@ PlyHeader read_header(const std::string& path, std::istream& stream) {
   std::string line;
   for (int line_number = 1; std::getline(stream, line) && stream.tellg() <= longest_header; ++line_number) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line_number > 2 && line.rfind("end_header", 0) == 0) return header;
+    // The header ends at a line whose first word is "end_header", as CGAL reads it: a line that
+    // only starts with those letters ("end_headerelement ...", found by fuzzing) is not the end
+    // for CGAL, which read on and crashed at the property line that followed.
+    std::string first_word;
+    std::istringstream(line) >> first_word;
+    if (line_number > 2 && first_word == "end_header") return header;
     parse_header_line(path, line_number, line, header);
   }
   fail(path, "PLY header has no 'end_header' line (truncated or not a PLY file)");

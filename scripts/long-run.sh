@@ -3,9 +3,8 @@
 # the demo scene for FACTOR (default 10) times its duration, balls kept in
 # the water and no stop when settled; checks exit 0, no NaN, the energy
 # ledger bounded and memory flat, and prints its figures, wall and CPU time.
-# Not part of .ci/run: at FACTOR 10 it costs about 5 min of one core on the
-# 2-core development machine (277 to 313 s of CPU; 89 s at FACTOR 1); see
-# the README, "What CI runs". FACTOR must be at least 1 (the ledger's tail
+# The last part of .ci/run (FACTOR 10): about 5 min of one core on the
+# 2-core development machine (89 s at FACTOR 1); see the README, "What CI runs". FACTOR must be at least 1 (the ledger's tail
 # is checked from the demo's own duration on).
 # Builds what it needs in the README's Release build directory (or BUILD_DIR).
 # Usage: bash scripts/long-run.sh [FACTOR]

@@ -119,6 +119,16 @@ TEST_CASE("an OFF face with a negative or out-of-range vertex index is refused b
   CHECK_THAT(read_error(short_file), ContainsSubstring("ends after 1 of its 2 faces"));
 }
 
+TEST_CASE("a PLY line that only starts with end_header does not end the header", "[fast]") {
+  const ScratchDirectory directory("mesh-errors");
+  // Found by fuzz/fuzz_mesh_read.cpp in CI (kept in its corpus): Talus's header check took
+  // "end_headerelement vertex 1" for the end of the header, CGAL did not and read on into the
+  // property line that followed, calling back() on its empty element list (UB under UBSan).
+  const std::string fuzzed = directory.write("fuzzed.ply", "ply\nformat ascii 1.0\nend_headerelement vertex 1\nproperty float x\n"
+                                                           "property float y\nproperty float z\nend_header\n0 0 0\n");
+  CHECK_THAT(read_error(fuzzed), ContainsSubstring(fuzzed) && ContainsSubstring("PLY header line 4: property before any element"));
+}
+
 TEST_CASE("polygons with more than four corners are refused", "[fast]") {
   const ScratchDirectory directory("mesh-errors");
   const std::string path = directory.write("pentagon.off",
