@@ -135,9 +135,12 @@ void check_off_header(const std::string& path) {
   if (keyword.size() < 3 || keyword.size() > 8 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) {
     fail(path, "not an OFF file: it does not start with an OFF keyword");
   }
-  if (keyword.find('n') != std::string::npos) next_token();  // nOFF: dimension comes first
+  // Only plain OFF: a wall mesh needs positions and faces, and CGAL 5.5's scanner overflows a stack
+  // buffer on a damaged COFF (colour) file (found by fuzz/fuzz_mesh_read.cpp in CI, kept in its
+  // corpus); the variants (COFF, NOFF, STOFF, 4OFF, nOFF, binary) are refused with their name.
+  if (keyword != "OFF") fail(path, fmt::format("'{}' files are not read: give the wall mesh as plain OFF (positions and faces)", keyword));
   std::string vertex_token = next_token();
-  if (vertex_token == "BINARY") return;  // counts are binary; CGAL reads them with the body
+  if (vertex_token == "BINARY") fail(path, "binary OFF files are not read: give the wall mesh as plain (text) OFF");
   const auto vertex_count = parse_count(vertex_token);
   const auto face_count = parse_count(next_token());
   if (!vertex_count || !face_count) fail(path, "OFF header has no valid vertex and face counts");
@@ -147,7 +150,7 @@ void check_off_header(const std::string& path) {
                            "bytes can hold (truncated?)",
                            *vertex_count, *face_count, file_size));
   }
-  if (keyword == "OFF") check_off_faces(path, stream, next_token, *vertex_count, *face_count);
+  check_off_faces(path, stream, next_token, *vertex_count, *face_count);
 }
 
 }  // namespace talus::mesh::detail

@@ -21,7 +21,8 @@ void check_stl_layout(const std::string& path);
 // would allocate memory for, is refused). Defined in ply_check.cpp.
 void check_ply_structure(const std::string& path);
 
-// OFF: an OFF keyword, then vertex and face counts that fit in the file.
+// OFF: plain OFF only (the variants are refused), vertex and face counts that fit
+// in the file, faces whose corners are vertex indices.
 void check_off_header(const std::string& path);
 
 }  // namespace talus::mesh::detail

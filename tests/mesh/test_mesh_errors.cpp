@@ -129,6 +129,16 @@ TEST_CASE("a PLY line that only starts with end_header does not end the header",
   CHECK_THAT(read_error(fuzzed), ContainsSubstring(fuzzed) && ContainsSubstring("PLY header line 4: property before any element"));
 }
 
+TEST_CASE("OFF variants other than plain OFF are refused with their name", "[fast]") {
+  const ScratchDirectory directory("mesh-errors");
+  // Found by fuzz/fuzz_mesh_read.cpp in CI (kept in its corpus): a damaged COFF file overflowed a
+  // stack buffer in CGAL's scanner (AddressSanitizer).
+  const std::string colour = directory.write("colour.off", "COFF\n3 2 0\n\n1 0 01ply\nformat ascii   2\n1 0 0\n1 0 1\n3 0 2 3\n");
+  CHECK_THAT(read_error(colour), ContainsSubstring(colour) && ContainsSubstring("'COFF' files are not read"));
+  const std::string binary = directory.write("binary.off", "OFF BINARY\n");
+  CHECK_THAT(read_error(binary), ContainsSubstring("binary OFF files are not read"));
+}
+
 TEST_CASE("polygons with more than four corners are refused", "[fast]") {
   const ScratchDirectory directory("mesh-errors");
   const std::string path = directory.write("pentagon.off",
