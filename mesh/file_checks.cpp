@@ -96,8 +96,17 @@ template <class NextToken>
 void check_off_faces(const std::string& path, std::ifstream& stream, NextToken& next_token, std::uint64_t vertex_count,
                      std::uint64_t face_count) {
   next_token();  // the edge count
-  for (std::uint64_t v = 0; v < 3 * vertex_count; ++v)
-    if (next_token().empty()) fail(path, fmt::format("OFF file ends inside its {} vertices (truncated?)", vertex_count));
+  // Each coordinate a finite number: a stray byte inside a vertex line (found by fuzzing in CI)
+  // made this check and CGAL's scanner split the file differently, and CGAL then cast a
+  // coordinate it took for a face index (2e22) to size_t.
+  for (std::uint64_t v = 0; v < 3 * vertex_count; ++v) {
+    const std::string token = next_token();
+    if (token.empty()) fail(path, fmt::format("OFF file ends inside its {} vertices (truncated?)", vertex_count));
+    double value = 0.0;
+    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
+    if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(value))
+      fail(path, fmt::format("OFF vertex {} has coordinate {} '{}', not a finite number", v / 3, v % 3, token));
+  }
   std::string line;
   std::getline(stream, line);  // the rest of the last vertex line
   for (std::uint64_t face = 0; face < face_count;) {
