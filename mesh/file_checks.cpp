@@ -88,41 +88,59 @@ void check_stl_layout(const std::string& path) {
 
 namespace {
 
-// Plain OFF: every face's vertex indices are whole numbers within the vertex
-// count. CGAL's scanner reads them as numbers and casts a negative one to
-// size_t (undefined behaviour, found by fuzz/fuzz_mesh_read.cpp), so they are
-// checked first. Faces are one per line (colour values may follow the indices).
+// The whitespace-separated words of a line, up to a comment ('#').
+std::vector<std::string> line_words(const std::string& line) {
+  std::vector<std::string> words;
+  std::istringstream stream(line);
+  std::string word;
+  while (stream >> word && word.front() != '#') words.push_back(word);
+  return words;
+}
+
+// Plain OFF, one record per line and nothing else on it: the counts line
+// ends after the edge count, each vertex line holds exactly x y z (finite
+// numbers), each face line its corner count and exactly that many vertex
+// indices, whole numbers within the vertex count. CGAL's scanner reads the
+// file as a stream of numbers while this check reads lines: only with this
+// strict layout do the two see the same records. Fuzzing (fuzz/fuzz_mesh_read.cpp)
+// found three files where they did not, each ending in undefined behaviour in
+// CGAL (a negative index, a coordinate taken for an index, a count split
+// across lines), so anything looser is refused.
 template <class NextToken>
 void check_off_faces(const std::string& path, std::ifstream& stream, NextToken& next_token, std::uint64_t vertex_count,
                      std::uint64_t face_count) {
   next_token();  // the edge count
-  // Each coordinate a finite number: a stray byte inside a vertex line (found by fuzzing in CI)
-  // made this check and CGAL's scanner split the file differently, and CGAL then cast a
-  // coordinate it took for a face index (2e22) to size_t.
-  for (std::uint64_t v = 0; v < 3 * vertex_count; ++v) {
-    const std::string token = next_token();
-    if (token.empty()) fail(path, fmt::format("OFF file ends inside its {} vertices (truncated?)", vertex_count));
-    double value = 0.0;
-    const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
-    if (error != std::errc() || end != token.data() + token.size() || !std::isfinite(value))
-      fail(path, fmt::format("OFF vertex {} has coordinate {} '{}', not a finite number", v / 3, v % 3, token));
-  }
   std::string line;
-  std::getline(stream, line);  // the rest of the last vertex line
+  std::getline(stream, line);  // the rest of the counts line
+  if (!line_words(line).empty()) fail(path, fmt::format("OFF counts line goes on after the edge count with '{}'", line_words(line).front()));
+  for (std::uint64_t v = 0; v < vertex_count;) {
+    if (!std::getline(stream, line)) fail(path, fmt::format("OFF file ends inside its {} vertices (truncated?)", vertex_count));
+    const auto words = line_words(line);
+    if (words.empty()) continue;
+    if (words.size() != 3) fail(path, fmt::format("OFF vertex {} has {} values, not exactly x y z (colours are not read)", v, words.size()));
+    for (std::size_t c = 0; c < 3; ++c) {
+      double value = 0.0;
+      const auto [end, error] = std::from_chars(words[c].data(), words[c].data() + words[c].size(), value);
+      if (error != std::errc() || end != words[c].data() + words[c].size() || !std::isfinite(value))
+        fail(path, fmt::format("OFF vertex {} has coordinate {} '{}', not a finite number", v, c, words[c]));
+    }
+    ++v;
+  }
   for (std::uint64_t face = 0; face < face_count;) {
     if (!std::getline(stream, line)) fail(path, fmt::format("OFF file ends after {} of its {} faces (truncated?)", face, face_count));
-    std::istringstream tokens(line);
-    std::string token;
-    if (!(tokens >> token) || token.front() == '#') continue;
-    const auto corners = parse_count(token);
-    if (!corners) fail(path, fmt::format("OFF face {} starts with '{}', not a corner count", face, token));
+    const auto words = line_words(line);
+    if (words.empty()) continue;
+    const auto corners = parse_count(words[0]);
+    if (!corners) fail(path, fmt::format("OFF face {} starts with '{}', not a corner count", face, words[0]));
     for (std::uint64_t c = 0; c < *corners; ++c) {
-      std::string corner;
-      const auto index = (tokens >> corner) ? parse_count(corner) : std::nullopt;
+      const std::string corner = c + 1 < words.size() ? words[c + 1] : std::string();
+      const auto index = parse_count(corner);
       if (!index || *index >= vertex_count)
         fail(path, fmt::format("OFF face {} has corner {} '{}', not a vertex index from 0 to {}", face, c, corner,
                                vertex_count == 0 ? 0 : vertex_count - 1));
     }
+    if (words.size() != *corners + 1)
+      fail(path, fmt::format("OFF face {} has {} values after its {} corners (colours are not read)", face, words.size() - *corners - 1, *corners));
     ++face;
   }
 }

@@ -139,12 +139,17 @@ TEST_CASE("OFF variants other than plain OFF are refused with their name", "[fas
   CHECK_THAT(read_error(binary), ContainsSubstring("binary OFF files are not read"));
 }
 
-TEST_CASE("an OFF vertex coordinate that is not a finite number is refused", "[fast]") {
+TEST_CASE("an OFF file whose lines hold anything but one record is refused", "[fast]") {
   const ScratchDirectory directory("mesh-errors");
   // Found by fuzz/fuzz_mesh_read.cpp in CI (kept in its corpus): a stray byte inside a vertex line
   // misaligned CGAL's scanner, which then cast 2e22 to size_t as a face index.
   const std::string stray = directory.write("stray.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\x02" "1 0 0\n3 0 1 2\n3 0 2 3\n");
-  CHECK_THAT(read_error(stray), ContainsSubstring(stray) && ContainsSubstring("OFF vertex 2 has coordinate 2"));
+  CHECK_THAT(read_error(stray), ContainsSubstring(stray) && ContainsSubstring("OFF vertex 2 has 5 values, not exactly x y z"));
+  // And the next finding: "OFF 0\n1 04 -1 0" split the counts across lines; CGAL read "-1" as a corner count.
+  const std::string split = directory.write("split.off", "OFF 0\n1 04 -1 0\n0 1 0\n");
+  CHECK_THAT(read_error(split), ContainsSubstring("OFF counts line goes on after the edge count with '-1'"));
+  const std::string coloured = directory.write("coloured.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n");
+  CHECK_THAT(read_error(coloured), ContainsSubstring("OFF face 0 has 3 values after its 3 corners"));
   const std::string infinite = directory.write("infinite.off", "OFF\n3 1 0\n0 0 0\n1 0 inf\n0 1 0\n3 0 1 2\n");
   CHECK_THAT(read_error(infinite), ContainsSubstring("OFF vertex 1 has coordinate 2 'inf', not a finite number"));
 }
