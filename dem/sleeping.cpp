@@ -106,10 +106,8 @@ bool SleepControl::update(Particles& particles, const NeighbourSearch& search, c
   changed_ = false;
   const double quiet_squared = settings_.speed * settings_.speed;
   const double wake_squared = settings_.wake_speed * settings_.wake_speed;
-  const auto fast = [&](std::size_t i) {
-    const double rim = particles.radius[i] * particles.radius[i] * particles.spin[i].squaredNorm();
-    return particles.velocity[i].squaredNorm() > wake_squared || rim > wake_squared;
-  };
+  const auto rim_squared = [&](std::size_t i) { return particles.radius[i] * particles.radius[i] * particles.spin[i].squaredNorm(); };
+  const auto fast = [&](std::size_t i) { return particles.velocity[i].squaredNorm() > wake_squared || rim_squared(i) > wake_squared; };
   const auto& first = search.pair_first();
   const auto& second = search.pair_second();
   for (std::size_t b = 0; b < boundary_pairs_.size(); ++b) {
@@ -125,8 +123,7 @@ bool SleepControl::update(Particles& particles, const NeighbourSearch& search, c
   }
   for (const std::int32_t index : awake_) {
     const auto i = static_cast<std::size_t>(index);
-    const double rim = particles.radius[i] * particles.radius[i] * particles.spin[i].squaredNorm();
-    const bool quiet = particles.velocity[i].squaredNorm() < quiet_squared && rim < quiet_squared;
+    const bool quiet = particles.velocity[i].squaredNorm() < quiet_squared && rim_squared(i) < quiet_squared;
     quiet_time_[i] = quiet ? quiet_time_[i] + dt : 0.0;
   }
   if (step % check_period_steps_ == 0) changed = fall_asleep_quiet_balls(particles) || changed;

@@ -94,16 +94,28 @@ TEST_CASE("neighbour pairs equal brute force for a 10:1 polydisperse set, skin i
   }
 }
 
-TEST_CASE("wall candidates equal brute force for planes and meshes", "[fast][neighbour][mesh]") {
-  Particles particles = polydisperse(1500, 0.05, 0.2, 23);
+namespace {
+// The largest coordinate of the balls (they fill a cube from the origin), m.
+double extent(const Particles& particles) {
   double side = 0.0;
   for (const auto& x : particles.position) side = std::max(side, x.maxCoeff());
+  return side;
+}
+
+// A 12 x 12 mixed-diagonal mesh over the cube of that side, tilted 0.3 rad about y through its middle height.
+Wall tilted_terrain(double side) {
   Placement tilt;
   tilt.rotation = Eigen::AngleAxisd(0.3, Vector3::UnitY()).toRotationMatrix();
   tilt.translation = Vector3(0, 0, 0.5 * side);
   const int cells = 12;
-  std::vector<Wall> walls{make_plane_wall("floor", {0, 0, 0.2 * side}, {0, 0.2, 1}),
-                          make_mesh_wall("terrain", mixed_diagonal_grid(cells, cells, side / cells, 4, tilt)),
+  return make_mesh_wall("terrain", mixed_diagonal_grid(cells, cells, side / cells, 4, tilt));
+}
+}  // namespace
+
+TEST_CASE("wall candidates equal brute force for planes and meshes", "[fast][neighbour][mesh]") {
+  Particles particles = polydisperse(1500, 0.05, 0.2, 23);
+  const double side = extent(particles);
+  std::vector<Wall> walls{make_plane_wall("floor", {0, 0, 0.2 * side}, {0, 0.2, 1}), tilted_terrain(side),
                           make_plane_wall("gone", {0, 0, 0.8 * side}, {0, 0, -1})};
   walls[2].active = false;  // inactive walls give no candidates
   const double skin = 0.1;
@@ -131,13 +143,7 @@ TEST_CASE("wall candidates kept between rebuilds still hold every triangle withi
   // r + skin/2 of where the ball is now (valid until the next rebuild), and a ball that never moves
   // keeps exactly its first list.
   Particles particles = polydisperse(1200, 0.05, 0.2, 41);
-  double side = 0.0;
-  for (const auto& x : particles.position) side = std::max(side, x.maxCoeff());
-  Placement tilt;
-  tilt.rotation = Eigen::AngleAxisd(0.3, Vector3::UnitY()).toRotationMatrix();
-  tilt.translation = Vector3(0, 0, 0.5 * side);
-  const int cells = 12;
-  std::vector<Wall> walls{make_mesh_wall("terrain", mixed_diagonal_grid(cells, cells, side / cells, 4, tilt))};
+  std::vector<Wall> walls{tilted_terrain(extent(particles))};
   const double skin = 0.1;
   NeighbourSearch search(skin);
   search.rebuild(particles, walls);
