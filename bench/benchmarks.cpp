@@ -46,8 +46,9 @@ int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const B
   Scene scene = make(options);
   if (options.settle_steps >= 0) scene.settle_steps = options.settle_steps;
   if (options.skin > 0.0) scene.settings.skin = options.skin;
+  if (options.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(options.sort_interval);
   std::printf("%s\n", scene.description.c_str());
-  std::printf("threads: %d, skin: %g m, effects off: %s, contact law: %s%s%s%s\n", options.threads, scene.settings.skin,
+  std::printf("threads: %d, skin: %g m, spatial sort every %u rebuilds (0: never), effects off: %s, contact law: %s%s%s%s\n", options.threads, scene.settings.skin, scene.settings.sort_interval,
               disabled_list(options).c_str(),
               scene.contact.normal_law.c_str(), scene.contact.tangential_law == "none" ? "" : "+coulomb_spring",
               scene.contact.viscous_damping ? (options.zero_damping_ratios ? "+viscous_damping (ratios 0)" : "+viscous_damping") : "",
@@ -65,7 +66,7 @@ int run_sweep(const BenchmarkOptions& given) {
   BenchmarkOptions options = with_defaults(given);
   if (options.steps <= 0) options.steps = 10000;
   const double largest = given.scale > 1.0 ? given.scale : 20.0;
-  std::printf("slope size sweep: %ld steps per size, threads %d, effects off: %s\n", options.steps, options.threads,
+  std::printf("slope size sweep: %ld steps per size, threads %d, spatial sort every %ld rebuilds (-1: the scene's own, never), effects off: %s\n", options.steps, options.threads, options.sort_interval,
               disabled_list(options).c_str());
   std::printf("%10s %10s %12s %14s %16s %12s\n", "scale", "balls", "seconds", "ns/ball-step", "particle-steps/s", "contacts/ball");
   std::fflush(stdout);
@@ -76,6 +77,7 @@ int run_sweep(const BenchmarkOptions& given) {
     o.scale = scale;
     Scene scene = make_slope_scene(o, RollingModel::sag_effect);
     if (o.skin > 0.0) scene.settings.skin = o.skin;
+    if (o.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(o.sort_interval);
     const TimedRun run = time_scene(std::move(scene), o);
     const double cost = run.nanoseconds_per_particle_step();
     lowest_cost = lowest_cost == 0 ? cost : std::min(lowest_cost, cost);

@@ -14,6 +14,7 @@ struct BenchmarkOptions {
   double scale = 1.0;                         // ball-count multiplier where the benchmark supports it
   long settle_steps = -1;                     // untimed steps before the timing; -1: the benchmark's own
   double skin = 0.0;                          // m, Verlet skin of the neighbour lists; 0: the benchmark's own
+  long sort_interval = -1;                    // rebuilds between spatial sorts (0: never); -1: the benchmark's own
   bool zero_damping_ratios = false;           // viscous damping on with both ratios 0: the dashpot's arithmetic at undamped dynamics
 };
 

@@ -75,6 +75,7 @@ TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   TimedRun run;
   scene.settings.threads = options.threads;
   if (options.skin > 0.0) scene.settings.skin = options.skin;
+  if (options.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(options.sort_interval);
   if (options.steps > 0) scene.timed_steps = options.steps;
   const auto setup_start = Clock::now();
   dem::Simulation simulation(std::move(scene.particles), std::move(scene.walls), scene.contact, std::move(scene.effects),

@@ -31,29 +31,38 @@ template <bool Excluding>
   std::size_t contact_count = 0;
   [[maybe_unused]] const std::int32_t* __restrict entry_of_pair = Excluding ? entry_of_pair_.data() : nullptr;
   [[maybe_unused]] const std::uint8_t* __restrict excluded = Excluding ? exclusion_->excluded() : nullptr;
+  // First pass: which pairs touch. The outcome is stored, not branched on (with a fifth of the
+  // listed pairs touching, that branch was mispredicted often); the touching pairs' indices go to a
+  // list, and the pairs that stopped touching lose their history (rare: predictable).
+  thread_local std::vector<std::int32_t> touching_pairs;  // per thread, kept: no allocation once warm
+  if (touching_pairs.size() < end - begin) touching_pairs.resize(end - begin);
+  std::int32_t* __restrict listed = touching_pairs.data();
+  std::size_t listed_count = 0;
+  const auto overlapping = [&](std::size_t k) {
+    const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
+    const double radius_sum = radius[i] + radius[j];
+    return (position[j] - position[i]).squaredNorm() < radius_sum * radius_sum;
+  };
   for (std::size_t k = begin; k < end; ++k) {
+    bool now;
     if constexpr (Excluding) {  // an intact contact bond carries this pair: no contact (and a fresh one once it breaks)
       const std::int32_t entry = entry_of_pair[k];
-      if (entry >= 0 && excluded[entry]) {
-        if (touching[k]) {
-          touching[k] = 0;
-          history[k] = History{};
-        }
-        continue;
-      }
+      now = !(entry >= 0 && excluded[entry]) && overlapping(k);
+    } else {
+      now = overlapping(k);
     }
+    if (touching[k] && !now) history[k] = History{};
+    touching[k] = now;
+    listed[listed_count] = static_cast<std::int32_t>(k);
+    listed_count += now;
+  }
+  // Second pass: the touching pairs, in list order (the summation order of one pass).
+  for (std::size_t m = 0; m < listed_count; ++m) {
+    const auto k = static_cast<std::size_t>(listed[m]);
     const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
     const Vector3 offset = position[j] - position[i];
     const double radius_sum = radius[i] + radius[j];
     const double distance_squared = offset.squaredNorm();
-    if (distance_squared >= radius_sum * radius_sum) {
-      if (touching[k]) {
-        touching[k] = 0;
-        history[k] = History{};
-      }
-      continue;
-    }
-    touching[k] = 1;
     ++contact_count;
     const double distance = std::sqrt(distance_squared);
     const Vector3 normal = offset / distance;

@@ -31,34 +31,37 @@ struct ComposedLaw {
     else return Normal::stiffness(c);
   }
 
-  static double shear_dashpot(const ContactInput& c) {
+  // Paper Eq. 7 for the shear dashpot; root_mass = sqrt(m*), kg^(1/2).
+  static double shear_dashpot(const ContactInput& c, double root_mass) {
     const double beta = c.coefficients->shear_damping_ratio;
-    if constexpr (std::is_same_v<Normal, HertzNormal>) return 2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(tangential_stiffness(c) * c.effective_mass);
-    else return 2.0 * beta * std::sqrt(c.effective_mass * tangential_stiffness(c));
+    if constexpr (std::is_same_v<Normal, HertzNormal>) return 2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(tangential_stiffness(c)) * root_mass;
+    else if constexpr (std::is_same_v<Tangential, CoulombSpring>) return c.coefficients->shear_dashpot_per_root_mass * root_mass;
+    else return 2.0 * beta * std::sqrt(tangential_stiffness(c)) * root_mass;
   }
 
-  static double normal_force(const ContactInput& c, double approach_speed, const DampingOptions& options, double dt,
-                             DissipationTally& tally) {
+  static double normal_force(const ContactInput& c, double approach_speed, double root_mass, const DampingOptions& options,
+                             double dt, DissipationTally& tally) {
     const double elastic = Normal::elastic_force(c);
     if constexpr (!Damped) return elastic;
-    double damping = Normal::dashpot(c, c.coefficients->normal_damping_ratio) * approach_speed;
+    double damping = Normal::dashpot(c, root_mass) * approach_speed;
     if (options.mode == NormalDashpotMode::no_tension && elastic + damping < 0.0) damping = -elastic;
     tally.normal_damping += damping * approach_speed * dt;
     return elastic + damping;
   }
 
   static Vector3 tangential_force(const ContactInput& c, History& h, const Vector3& tangential_velocity, double normal,
-                                  const DampingOptions& options, double dt, DissipationTally& tally) {
+                                  double root_mass, const DampingOptions& options, double dt, DissipationTally& tally) {
     if constexpr (!Tangential::enabled) return Vector3::Zero();
     else {
       rotate_into_plane(h.tangential.value, c.normal);
       const Vector3 spring = Tangential::spring_force(h.tangential, c, tangential_velocity, dt);
       Vector3 dashpot = Vector3::Zero();
-      if constexpr (Damped) dashpot = -shear_dashpot(c) * tangential_velocity;
+      if constexpr (Damped) dashpot = -shear_dashpot(c, root_mass) * tangential_velocity;
       const double limit = c.coefficients->friction * std::max(normal, 0.0);
       Vector3 total = spring + dashpot;
-      const double total_norm = total.norm();
-      if (total_norm > limit) {  // slip: |F_s| = mu F_n
+      // Squared norms compared: the square root is taken only when the contact slips (it was the
+      // longest wait of the ball-ball loop: the branch hung on it).
+      if (total.squaredNorm() > limit * limit) {  // slip: |F_s| = mu F_n
         if (!options.shear_damping_during_slip) dashpot.setZero();
         const Vector3 along = options.shear_damping_during_slip ? total : spring;
         const double along_norm = along.norm();
@@ -86,9 +89,10 @@ struct ComposedLaw {
       const double stiffness = tangential_stiffness(c) * c.effective_radius * c.effective_radius;  // k_r = k_s R^2
       moment -= stiffness * rolling_spin * dt;
       const double limit = c.coefficients->rolling_friction * c.effective_radius * std::max(normal, 0.0);
-      const double magnitude = moment.norm();
-      if (magnitude > limit) {  // slip work as for the shear spring: midpoint moment, less the stored change
+      const double magnitude_squared = moment.squaredNorm();
+      if (magnitude_squared > limit * limit) {  // slip work as for the shear spring: midpoint moment, less the stored change
         const Vector3 old_moment = moment + stiffness * rolling_spin * dt;
+        const double magnitude = std::sqrt(magnitude_squared);
         const Vector3 new_moment = magnitude > 0.0 ? Vector3(limit / magnitude * moment) : Vector3::Zero();
         tally.rolling_slip += (moment - new_moment).dot(old_moment + new_moment) / (2.0 * stiffness);
         moment = new_moment;
@@ -100,9 +104,10 @@ struct ComposedLaw {
   static ContactOutput evaluate(const ContactInput& c, History& h, const DampingOptions& options, double dt,
                                 DissipationTally& tally) {
     const double approach_speed = c.relative_velocity.dot(c.normal);
-    const double normal = normal_force(c, approach_speed, options, dt, tally);
+    const double root_mass = Damped ? std::sqrt(c.effective_mass) : 0.0;  // kg^(1/2), for both dashpots
+    const double normal = normal_force(c, approach_speed, root_mass, options, dt, tally);
     const Vector3 tangential_velocity = c.relative_velocity - approach_speed * c.normal;
-    const Vector3 tangential = tangential_force(c, h, tangential_velocity, normal, options, dt, tally);
+    const Vector3 tangential = tangential_force(c, h, tangential_velocity, normal, root_mass, options, dt, tally);
     return {tangential - normal * c.normal, rolling_moment(c, h, normal, dt, tally), normal};
   }
 

@@ -23,6 +23,11 @@ struct PairCoefficients {
   double rolling_friction = 0;
   double effective_youngs = 0;  // E*, Pa (hertz)
   double effective_shear = 0;   // G*, Pa (mindlin)
+  // Linear dashpots per root of the effective mass, 2 beta sqrt(k) in kg^(1/2)/s (paper Eq. 7,
+  // C = 2 beta sqrt(m k) = this x sqrt(m)): set by resolve_coefficients, so that a contact takes
+  // one square root, of m, for both dashpots instead of one per dashpot.
+  double normal_dashpot_per_root_mass = 0;
+  double shear_dashpot_per_root_mass = 0;
 };
 
 struct ContactInput {
@@ -59,8 +64,8 @@ struct LinearNormal {
   static constexpr const char* name = "linear";
   static double elastic_force(const ContactInput& c) { return c.coefficients->normal_stiffness * c.overlap; }
   static double stiffness(const ContactInput& c) { return c.coefficients->normal_stiffness; }
-  // Paper Eq. 7: C = 2 beta sqrt(m k).
-  static double dashpot(const ContactInput& c, double beta) { return 2.0 * beta * std::sqrt(c.effective_mass * stiffness(c)); }
+  // Paper Eq. 7: C = 2 beta sqrt(m k), as (2 beta sqrt(k)) sqrt(m) with the bracket resolved once.
+  static double dashpot(const ContactInput& c, double root_mass) { return c.coefficients->normal_dashpot_per_root_mass * root_mass; }
   static double elastic_energy(const ContactInput& c) { return 0.5 * c.coefficients->normal_stiffness * c.overlap * c.overlap; }
 };
 
@@ -73,7 +78,9 @@ struct HertzNormal {
   // Tangent stiffness S_n = 2 E* sqrt(R* delta).
   static double stiffness(const ContactInput& c) { return 2.0 * c.coefficients->effective_youngs * std::sqrt(c.effective_radius * c.overlap); }
   // Tsuji et al. (1992) dashpot as in LIGGGHTS: C = 2 sqrt(5/6) beta sqrt(S_n m*).
-  static double dashpot(const ContactInput& c, double beta) { return 2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(stiffness(c) * c.effective_mass); }
+  static double dashpot(const ContactInput& c, double root_mass) {
+    return 2.0 * std::sqrt(5.0 / 6.0) * c.coefficients->normal_damping_ratio * std::sqrt(stiffness(c)) * root_mass;
+  }
   static double elastic_energy(const ContactInput& c) { return 0.4 * elastic_force(c) * c.overlap; }
 };
 

@@ -81,6 +81,11 @@ ResolvedCoefficients resolve_coefficients(const ContactSetup& setup) {
                                (2 - nw) / shear_modulus(ew, nw));
     r.ball_wall[a] = w;
   }
+  for (auto* family : {&r.ball_ball, &r.ball_wall})
+    for (PairCoefficients& c : *family) {
+      c.normal_dashpot_per_root_mass = 2.0 * c.normal_damping_ratio * std::sqrt(c.normal_stiffness);
+      c.shear_dashpot_per_root_mass = 2.0 * c.shear_damping_ratio * std::sqrt(c.shear_stiffness);
+    }
   return r;
 }
 

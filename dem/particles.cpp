@@ -66,4 +66,11 @@ double Particles::min_radius() const {
   return radius.empty() ? 0.0 : *std::min_element(radius.begin(), radius.end());
 }
 
+std::vector<std::size_t> Particles::indices_by_id() const {
+  std::vector<std::size_t> order(size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return id[a] < id[b]; });
+  return order;
+}
+
 }  // namespace talus::dem

@@ -45,6 +45,9 @@ struct Particles {
   // removed balls and to sort balls spatially).
   void permute(const std::vector<std::int32_t>& kept_old_indices);
 
+  // The indices ordered by id (outputs list balls so, whatever the order in memory).
+  std::vector<std::size_t> indices_by_id() const;
+
   double max_radius() const;
   double min_radius() const;
 

@@ -5,6 +5,7 @@
 #include "dem/simulation.hpp"
 
 #include "dem/parallel.hpp"
+#include "dem/spatial_order.hpp"
 
 #include <omp.h>
 
@@ -320,6 +321,12 @@ void Simulation::remove_balls(const std::vector<std::int64_t>& ids, const std::s
 }
 
 namespace {
+double mean_radius(const Particles& p) {
+  double sum = 0.0;
+  for (const double r : p.radius) sum += r;
+  return sum / static_cast<double>(p.size());
+}
+
 double mechanical_energy(const Particles& p, const std::vector<std::unique_ptr<Effect>>& effects) {
   double energy = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -347,20 +354,24 @@ void Simulation::rebuild() {
   pending_removals_.clear();
   if (removed_.size() != before) {
     const double energy_before = mechanical_energy(particles_, effects_);
-    if (sleep_) {
-      sleep_->before_removal(kept, search_, contacts_->pair_touching(), particles_);
-      sleep_->on_permute(kept);
-    }
-    contacts_->on_permute(kept);
-    search_.on_permute(kept);
-    for (const auto& effect : effects_) effect->on_permute(kept);
-    particles_.permute(kept);
+    if (sleep_) sleep_->before_removal(kept, search_, contacts_->pair_touching(), particles_);
+    permute_balls(kept);
     removed_energy_ += energy_before - mechanical_energy(particles_, effects_);
   }
+  if (settings_.sort_interval > 0 && search_.rebuild_count() % settings_.sort_interval == 0 && particles_.size() > 1)
+    permute_balls(spatial_order(particles_, 2.0 * mean_radius(particles_) + search_.skin()));  // cells as the search's
   search_.rebuild(particles_, walls_, sleep_ ? sleep_->asleep() : nullptr);
   contacts_->on_rebuild(particles_, search_);
   if (sleep_) sleep_->on_rebuild(search_, contacts_->pair_touching());
   rebuild_requested_ = false;
+}
+
+void Simulation::permute_balls(const std::vector<std::int32_t>& kept) {
+  if (sleep_) sleep_->on_permute(kept);
+  contacts_->on_permute(kept);
+  search_.on_permute(kept);
+  for (const auto& effect : effects_) effect->on_permute(kept);
+  particles_.permute(kept);
 }
 
 EnergyReport Simulation::energy() const {

@@ -39,6 +39,10 @@ struct SimulationSettings {
   std::optional<Box> domain;  // balls leaving it are removed and recorded
   int threads = 0;            // 0: OpenMP's default
   std::optional<SleepSettings> sleep;  // balls at rest sleep (dem/sleeping.hpp); absent: never
+  // Spatial sorting (dem/spatial_order.hpp): the balls are put in Morton order at every
+  // sort_interval-th neighbour rebuild, the first included; 0: never (indices then stay as given,
+  // but for removals). Ids, not indices, name a ball across steps either way.
+  std::uint32_t sort_interval = 0;
 };
 
 struct RemovedBall {
@@ -106,6 +110,9 @@ class Simulation {
   bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
   void second_half_step();
   void rebuild();
+  // Reorders the balls (kept: old indices in their new order, fewer when balls are removed) and
+  // every per-ball column of the contacts, the search, the sleep control and the effects with them.
+  void permute_balls(const std::vector<std::int32_t>& kept);
   void remove_walls_due();
   void run_after_step_effects();
   [[noreturn]] void report_non_finite() const;

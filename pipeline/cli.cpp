@@ -189,6 +189,9 @@ void define_commands(CLI::App& app, Arguments& arguments) {
   bench_command->add_option("--steps", options.steps, "Steps to time (0: the benchmark's default)")
       ->check(non_negative_integer());
   bench_command->add_option("--scale", options.scale, "Ball-count multiplier")->check(CLI::Range(1e-6, 1e6));
+  bench_command->add_option("--sort", options.sort_interval,
+                            "Spatial sort of the balls every this many neighbour rebuilds (0: never; default: the benchmark's own)")
+      ->check(non_negative_integer());
   auto& study = arguments.accuracy;
   bench_command->add_option("--plan", study.plan_file, "accuracy: the study's plan (scene and knobs)")->capture_default_str();
   bench_command->add_option("-o,--output", study.output_directory, "accuracy: output directory (tables, figures, runs)")->capture_default_str();

@@ -63,6 +63,7 @@ struct DomainConfig {
 
 struct NeighbourConfig {
   double skin = 0.1;  // m, absolute
+  std::uint32_t sort_interval = 20;  // rebuilds between spatial sorts of the balls; 0: never
 };
 
 struct MaterialConfig {

@@ -220,7 +220,9 @@ SceneConfig read_scene_config(const toml::table& root) {
   const auto& stop = required_table(root, "stop");
   config.stop = {stop.at("when_settled").value<bool>().value(), number(stop, "rest_speed"), number(stop, "rest_time")};
   if (const auto* domain = optional_table(root, "domain")) config.domain = DomainConfig{float3(*domain, "min"), float3(*domain, "max")};
-  config.neighbour = {number(required_table(root, "neighbour"), "skin")};
+  const auto& neighbour = required_table(root, "neighbour");
+  config.neighbour = {number(neighbour, "skin"),
+                      static_cast<std::uint32_t>(std::min<std::int64_t>(neighbour.at("sort_interval").value<std::int64_t>().value(), UINT32_MAX))};
   const auto& sleep = required_table(root, "sleep");
   config.sleep = {sleep.at("enabled").value<bool>().value(), number(sleep, "speed"), number(sleep, "time"),
                   number(sleep, "wake_speed")};

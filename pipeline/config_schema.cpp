@@ -117,7 +117,12 @@ std::vector<TableSpec> general_tables() {
       {.path = "neighbour", .doc = "Verlet neighbour list.",
        .keys = {{.name = "skin", .type = Float, .unit = "m", .default_value = 0.1, .minimum = above(0),
                  .doc = "Absolute skin distance: pairs closer than r1 + r2 + skin are listed; the list "
-                        "is rebuilt once a ball has moved skin/2."}}},
+                        "is rebuilt once a ball has moved skin/2."},
+                {.name = "sort_interval", .type = Integer, .default_value = std::int64_t{20}, .minimum = at_least(0),
+                 .doc = "The balls are put in spatial (Morton) order at every this-many-th rebuild, the first "
+                        "included, so that balls near each other are near in memory (faster contact loops); 0: "
+                        "never. Outputs name balls by id and list them in id order either way; the order of "
+                        "summation, and so the rounding, changes with it (bench/RESULTS.md)."}}},
   };
 }
 

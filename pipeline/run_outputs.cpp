@@ -60,7 +60,7 @@ void RunOutputs::write_trajectories(const dem::Simulation& simulation) {
   const dem::Particles& p = simulation.particles();
   const std::vector<int> contacts = simulation.contact_counts();
   auto& out = trajectories_->stream();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (const std::size_t i : p.indices_by_id()) {  // in id order, whatever the order in memory
     const auto &x = p.position[i], &v = p.velocity[i], &w = p.spin[i];
     out << fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n",
                        simulation.time(), p.id[i], x.x(), x.y(), x.z(), v.x(), v.y(), v.z(), w.x(), w.y(), w.z(), p.radius[i],

@@ -179,6 +179,7 @@ std::unique_ptr<dem::Simulation> build_simulation(const SceneConfig& config, int
   dem::SimulationSettings settings;
   settings.safety_factor = config.time.safety_factor;
   settings.skin = config.neighbour.skin;
+  settings.sort_interval = config.neighbour.sort_interval;
   settings.threads = threads;
   if (config.sleep.enabled) settings.sleep = dem::SleepSettings{config.sleep.speed, config.sleep.time, config.sleep.wake_speed};
   if (config.domain) settings.domain = dem::Box{vector_of(config.domain->min), vector_of(config.domain->max)};

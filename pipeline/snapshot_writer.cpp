@@ -104,17 +104,24 @@ void SnapshotWriter::write(const dem::Particles& particles, double time) {
   const std::string group = fmt::format("/snapshot_{:06d}", snapshots_.size());
   const hid_t group_id = H5Gcreate2(file_, group.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (group_id < 0) throw InputError(fmt::format("writing {}: cannot create group {}", file_name, group));
-  std::vector<double> positions(3 * count), velocities(3 * count);
-  for (std::size_t i = 0; i < count; ++i)
+  // In id order: the engine may keep the balls in another (spatial) order in memory.
+  std::vector<double> positions(3 * count), velocities(3 * count), radii(count);
+  std::vector<std::int64_t> ids(count);
+  const std::vector<std::size_t> order = particles.indices_by_id();
+  for (std::size_t k = 0; k < count; ++k) {
+    const std::size_t i = order[k];
     for (int c = 0; c < 3; ++c) {
-      positions[3 * i + static_cast<std::size_t>(c)] = particles.position[i][c];
-      velocities[3 * i + static_cast<std::size_t>(c)] = particles.velocity[i][c];
+      positions[3 * k + static_cast<std::size_t>(c)] = particles.position[i][c];
+      velocities[3 * k + static_cast<std::size_t>(c)] = particles.velocity[i][c];
     }
+    radii[k] = particles.radius[i];
+    ids[k] = particles.id[i];
+  }
   const hsize_t vector_dims[2] = {count, 3}, scalar_dims[1] = {count};
   check(H5LTmake_dataset_double(group_id, "position", 2, vector_dims, positions.data()), group + "/position");
   check(H5LTmake_dataset_double(group_id, "velocity", 2, vector_dims, velocities.data()), group + "/velocity");
-  check(H5LTmake_dataset_double(group_id, "radius", 1, scalar_dims, particles.radius.data()), group + "/radius");
-  check(H5LTmake_dataset(group_id, "id", 1, scalar_dims, H5T_NATIVE_INT64, particles.id.data()), group + "/id");
+  check(H5LTmake_dataset_double(group_id, "radius", 1, scalar_dims, radii.data()), group + "/radius");
+  check(H5LTmake_dataset(group_id, "id", 1, scalar_dims, H5T_NATIVE_INT64, ids.data()), group + "/id");
   H5Gclose(group_id);
   check(H5LTset_attribute_double(file_, group.c_str(), "time_s", &time, 1), group + " time_s");
   const auto ball_count = static_cast<long long>(count);

@@ -4,7 +4,7 @@
 // column and of the energy ledger), through contacts with a mesh floor and
 // between balls, a wall removed in between, balls leaving the domain, and
 // the effects' tallies. A checkpoint from another scene is refused.
-#include "test_hard_support.hpp"
+#include "test_gate_scene.hpp"
 
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
@@ -14,40 +14,6 @@ using namespace talus::dem::test;
 using Catch::Matchers::ContainsSubstring;
 
 namespace {
-
-std::unique_ptr<Effect> sag_rolling_resistance(double sag) {
-  EffectParameters parameters;
-  parameters.numbers["sag"] = sag;
-  return make_effect("rolling_resistance", parameters);
-}
-
-// 6 x 6 x 5 balls falling on a mixed-diagonal mesh floor inside four plane
-// walls, the front one (a gate) removed at t = 0.3 s; some balls are thrown
-// out of the domain. Linear law with dashpots, gravity and rolling resistance.
-Simulation make_scene(bool with_rolling_resistance = true) {
-  Particles particles;
-  std::mt19937_64 random(7);
-  std::uniform_real_distribution<double> jitter(-0.05, 0.05);
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j)
-      for (int k = 0; k < 5; ++k) {
-        const Vector3 position(1.0 + 0.5 * i + jitter(random), 1.0 + 0.5 * j + jitter(random), 0.3 + 0.5 * k);
-        const Vector3 velocity = (i == 5 && k == 4) ? Vector3(0, 0, 2.0 + 5.0 * j) : Vector3(jitter(random), jitter(random), 0);
-        particles.add(ball(position, 0.2 + 0.5 * std::abs(jitter(random)), velocity));
-      }
-  std::vector<Wall> walls{make_mesh_wall("floor", mixed_diagonal_grid(10, 10, 0.5, 3)),
-                          make_plane_wall("back", {0.5, 0, 0}, {1, 0, 0}), make_plane_wall("left", {0, 0.5, 0}, {0, 1, 0}),
-                          make_plane_wall("right", {0, 4.5, 0}, {0, -1, 0}), make_plane_wall("gate", {4.5, 0, 0}, {-1, 0, 0})};
-  walls.back().removal_time = 0.3;  // s
-  ContactSetup setup = linear_setup(1e6, 0.5);
-  setup.viscous_damping = true;
-  for (auto* family : {&setup.ball_ball, &setup.ball_wall}) family->normal_damping_ratio = family->shear_damping_ratio = 0.2;
-  SimulationSettings settings;
-  settings.domain = Box{Vector3(-1, -1, -1), Vector3(6, 6, 6)};
-  settings.skin = 0.05;  // m: several rebuilds over the run
-  return Simulation(std::move(particles), std::move(walls), setup,
-                    effects_of(gravity(), with_rolling_resistance ? sag_rolling_resistance(0.01) : nullptr), settings);
-}
 
 void require_identical(const Simulation& a, const Simulation& b) {
   const Particles& p = a.particles();
@@ -69,14 +35,14 @@ void require_identical(const Simulation& a, const Simulation& b) {
 }  // namespace
 
 TEST_CASE("a run restored from a checkpoint continues bit for bit (exact equality)", "[fast][checkpoint]") {
-  Simulation uninterrupted = make_scene();
-  Simulation interrupted = make_scene();
+  Simulation uninterrupted = gate_scene();
+  Simulation interrupted = gate_scene();
   interrupted.run_steps(1500);
   StateArchive archive;
   interrupted.save_state(archive);
   uninterrupted.run_steps(4000);
 
-  Simulation resumed = make_scene();
+  Simulation resumed = gate_scene();
   resumed.restore_state(archive);
   CHECK(resumed.step_count() == 1500);
   resumed.run_steps(2500);
@@ -90,14 +56,33 @@ TEST_CASE("a run restored from a checkpoint continues bit for bit (exact equalit
   require_identical(uninterrupted, resumed);
 }
 
+TEST_CASE("a run with spatial sorting restored from a checkpoint continues bit for bit", "[fast][checkpoint]") {
+  // The balls are re-sorted every second rebuild: the checkpoint holds them in their sorted order, and
+  // the rebuild count that says when the next sort is due.
+  constexpr std::uint32_t sort_interval = 2;
+  Simulation uninterrupted = gate_scene(true, sort_interval);
+  Simulation interrupted = gate_scene(true, sort_interval);
+  interrupted.run_steps(1500);
+  StateArchive archive;
+  interrupted.save_state(archive);
+  uninterrupted.run_steps(4000);
+  Simulation resumed = gate_scene(true, sort_interval);
+  resumed.restore_state(archive);
+  resumed.run_steps(2500);
+  std::size_t moved_in_memory = 0;
+  for (std::size_t i = 0; i < uninterrupted.particles().size(); ++i) moved_in_memory += uninterrupted.particles().id[i] != static_cast<std::int64_t>(i);
+  REQUIRE(moved_in_memory > 0);  // the sort did reorder the balls
+  require_identical(uninterrupted, resumed);
+}
+
 TEST_CASE("a checkpoint is refused by a scene with other effects, naming the difference", "[fast][checkpoint]") {
-  Simulation original = make_scene();
+  Simulation original = gate_scene();
   original.run_steps(10);
   StateArchive archive;
   original.save_state(archive);
-  Simulation other = make_scene(false);
+  Simulation other = gate_scene(false);
   CHECK_THROWS_WITH(other.restore_state(archive), ContainsSubstring("another scene") && ContainsSubstring("effects"));
   StateArchive truncated;
   truncated.put_text("engine/contact_model", original.contact_model().name());
-  CHECK_THROWS_WITH(make_scene().restore_state(truncated), ContainsSubstring("checkpoint has no entry"));
+  CHECK_THROWS_WITH(gate_scene().restore_state(truncated), ContainsSubstring("checkpoint has no entry"));
 }

@@ -68,6 +68,37 @@ std::string read_text(const std::filesystem::path& file) {
 
 }  // namespace
 
+TEST_CASE("snapshots and trajectories list balls in id order when the engine sorts them in memory", "[fast][run][snapshots]") {
+  // Six balls falling freely, added against the Morton order (ball 0 at the far corner), re-sorted
+  // at every neighbour rebuild: every snapshot and every trajectory block lists ids 0..5, each with its
+  // own free-fall position (exact to 1e-9 under velocity Verlet).
+  ScratchDirectory scratch;
+  const auto run_directory = scratch.path() / "run";
+  std::string text = scene_head(run_directory, 1.0, "snapshot_interval = 0.25\ntrajectory_interval = 0.25");
+  text += "[neighbour]\nskin = 0.1\nsort_interval = 1\n";
+  for (int id = 0; id < 6; ++id)
+    text += "[[ball]]\nposition = [" + std::to_string(10.0 - 2.0 * id) + ", " + std::to_string(10.0 - 2.0 * id) + ", 100.0]\nradius = 0.5\n";
+  const auto scene_file = scratch.write("scene.toml", text);
+  run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
+  const auto h5 = run_directory / "snapshots.h5";
+  const std::vector<double> times = h5_doubles(h5, "/time_s");
+  REQUIRE(times.size() == 5);
+  const std::vector<double> ids{0, 1, 2, 3, 4, 5};
+  for (std::size_t s = 0; s < times.size(); ++s) {
+    const std::string group = "/snapshot_00000" + std::to_string(s);
+    CHECK(h5_doubles(h5, group + "/id") == ids);
+    const auto positions = h5_doubles(h5, group + "/position");
+    REQUIRE(positions.size() == 18);
+    for (std::size_t id = 0; id < 6; ++id) {
+      CHECK(positions[3 * id] == 10.0 - 2.0 * static_cast<double>(id));
+      CHECK_THAT(positions[3 * id + 2], WithinRel(100.0 - 0.5 * 9.81 * times[s] * times[s], 1e-9));
+    }
+  }
+  const auto trajectories = read_consistent_csv(run_directory / "trajectories.csv");
+  REQUIRE(trajectories.size() == 1 + 5 * 6);  // header, 6 balls at 0, 0.25, ..., 1 s
+  for (std::size_t row = 1; row < trajectories.size(); ++row) CHECK(trajectories[row][1] == std::to_string((row - 1) % 6));
+}
+
 TEST_CASE("snapshots.h5 holds one group per output time, snapshots.xdmf names its datasets", "[fast][run][snapshots]") {
   ScratchDirectory scratch;
   const auto run_directory = scratch.path() / "run";
