@@ -115,23 +115,23 @@ class WaterForces final : public dem::Effect {
   }
 
   // Buoyancy, after the contacts.
-  void add_body_forces(dem::Particles& p) override {
-    const std::size_t n = p.size();
+  void add_body_forces(dem::Particles& p, const dem::ActiveBalls& balls) override {
     const dem::Vector3 weight_per_volume = settings_.water_density * settings_.gravity;  // N/m³
-#pragma omp parallel for schedule(static) num_threads(dem::thread_count_for(n))
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) num_threads(dem::thread_count_for(balls.count))
+    for (std::size_t k = 0; k < balls.count; ++k) {
+      const std::size_t i = balls[k];
       const double fraction = fraction_under(p, i);
       if (fraction > 0.0) p.force[i] -= fraction * solid_volume(settings_.material_densities, p, i) * weight_per_volume;
     }
   }
 
   // Drag, with the ball's half-step velocity; its work as in local damping (trapezoid rule).
-  void modify_forces(dem::Particles& p, double dt) override {
-    const std::size_t n = p.size();
+  void modify_forces(dem::Particles& p, const dem::ActiveBalls& balls, double dt) override {
     const double coefficient = 0.5 * settings_.water_density * settings_.drag_coefficient * std::numbers::pi;  // kg/m³
     double dissipated = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(dem::thread_count_for(n))
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(dem::thread_count_for(balls.count))
+    for (std::size_t k = 0; k < balls.count; ++k) {
+      const std::size_t i = balls[k];
       const double fraction = fraction_under(p, i);
       if (fraction <= 0.0) continue;
       const dem::Vector3& v = p.velocity[i];

@@ -30,10 +30,12 @@ class Gravity final : public Effect {
   explicit Gravity(const Vector3& acceleration) : acceleration_(acceleration) {}
   std::string name() const override { return "gravity"; }
   unsigned hooks() const override { return hook_body_force; }
-  void add_body_forces(Particles& p) override {
-    const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
-    for (std::size_t i = 0; i < n; ++i) p.force[i] += p.mass[i] * acceleration_;
+  void add_body_forces(Particles& p, const ActiveBalls& balls) override {
+#pragma omp parallel for schedule(static) num_threads(thread_count_for(balls.count))
+    for (std::size_t k = 0; k < balls.count; ++k) {
+      const std::size_t i = balls[k];
+      p.force[i] += p.mass[i] * acceleration_;
+    }
   }
   double potential_energy(const Particles& p) const override {
     double energy = 0.0;
@@ -53,11 +55,11 @@ class LocalDamping final : public Effect {
   }
   std::string name() const override { return "local_damping"; }
   unsigned hooks() const override { return hook_force_modifier; }
-  void modify_forces(Particles& p, double dt) override {
-    const std::size_t n = p.size();
+  void modify_forces(Particles& p, const ActiveBalls& balls, double dt) override {
     double dissipated = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(n))
-    for (std::size_t i = 0; i < n; ++i)
+#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(balls.count))
+    for (std::size_t k = 0; k < balls.count; ++k) {
+      const std::size_t i = balls[k];
       for (int a = 0; a < 3; ++a) {
         const double f = -coefficient_ * std::abs(p.force[i][a]) * sign(p.velocity[i][a]);
         const double t = -coefficient_ * std::abs(p.torque[i][a]) * sign(p.spin[i][a]);
@@ -68,6 +70,7 @@ class LocalDamping final : public Effect {
         dissipated -= (f * (p.velocity[i][a] + 0.5 * dt * p.inverse_mass[i] * p.force[i][a]) +
                        t * (p.spin[i][a] + 0.5 * dt * p.inverse_inertia[i] * p.torque[i][a])) * dt;
       }
+    }
     dissipated_ += dissipated;
   }
   double dissipated_energy() const override { return dissipated_; }
@@ -100,13 +103,13 @@ class RollingResistanceBySag final : public Effect {
                                   " m must be below 0.6 x the smallest ball radius (" + std::to_string(0.6 * p.min_radius()) +
                                   " m): Eq. 14 of Poisel & Preh needs r_rr - 2/5 r > 0");
   }
-  void after_integration(Particles& p, const ContactModel& contacts, double dt) override {
+  void after_integration(Particles& p, const ContactModel& contacts, const ActiveBalls& balls, double dt) override {
     constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
     const WallContactTable& table = contacts.wall_contacts();
-    const std::size_t n = p.size();
     double dissipated = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(n))
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(balls.count))
+    for (std::size_t k = 0; k < balls.count; ++k) {
+      const std::size_t i = balls[k];
       if (table.count[i] == 0) continue;
       const double r = p.radius[i];
       const double c_rr = std::sqrt(2.0 * r * sag_ - sag_ * sag_);

@@ -30,14 +30,24 @@ enum EffectHook : unsigned {
   hook_pair_force = 16u,       // forces between given pairs of balls, next to the contacts (bonds)
 };
 
+// The balls a per-ball hook works on: all of them or, when balls sleep, the
+// awake ones. A sleeper is not integrated, and waking clears its force and
+// torque, so what a hook would add to a sleeper is never used; skipping
+// them is what lets deposited mass cost nothing (dem/sleeping.hpp).
+struct ActiveBalls {
+  const std::int32_t* listed = nullptr;  // ball indices; nullptr: the balls 0 .. count - 1
+  std::size_t count = 0;
+  std::size_t operator[](std::size_t k) const { return listed ? static_cast<std::size_t>(listed[k]) : k; }
+};
+
 class Effect {
  public:
   virtual ~Effect() = default;
   virtual std::string name() const = 0;
   virtual unsigned hooks() const = 0;
-  virtual void add_body_forces(Particles&) {}
-  virtual void modify_forces(Particles&, double /*dt*/) {}
-  virtual void after_integration(Particles&, const ContactModel&, double /*dt*/) {}
+  virtual void add_body_forces(Particles&, const ActiveBalls&) {}
+  virtual void modify_forces(Particles&, const ActiveBalls&, double /*dt*/) {}
+  virtual void after_integration(Particles&, const ContactModel&, const ActiveBalls&, double /*dt*/) {}
   // At the end of the step (time in s): ids appended to `removals` are removed
   // at once, recorded as RemovedBall with removal_reason().
   virtual void after_step(const Particles&, double /*time*/, std::vector<std::int64_t>& /*removals*/) {}

@@ -27,23 +27,36 @@ void NeighbourSearch::rebuild(const Particles& particles, const std::vector<Wall
   reference_positions_ = particles.position;
   rebuild_pairs(particles);
   active_pair_count_ = pair_first_.size();
-  if (asleep) {  // stable: the active pairs keep the order (and the summation order) of the search
-    std::vector<std::int32_t> first, second, resting_first, resting_second;
-    first.reserve(pair_first_.size());
-    second.reserve(pair_first_.size());
-    for (std::size_t k = 0; k < pair_first_.size(); ++k) {
-      const bool resting = asleep[pair_first_[k]] && asleep[pair_second_[k]];
-      (resting ? resting_first : first).push_back(pair_first_[k]);
-      (resting ? resting_second : second).push_back(pair_second_[k]);
-    }
-    active_pair_count_ = first.size();
-    first.insert(first.end(), resting_first.begin(), resting_first.end());
-    second.insert(second.end(), resting_second.begin(), resting_second.end());
-    pair_first_.swap(first);
-    pair_second_.swap(second);
-  }
+  if (asleep) partition_pairs(asleep);
   rebuild_wall_candidates(particles, walls);
   ++rebuild_count_;
+}
+
+void NeighbourSearch::repartition(const std::uint8_t* asleep) {
+  partition_pairs(asleep);
+  ++repartition_count_;
+}
+
+// Stable: the active pairs keep the order (and the summation order) they had. Scratch columns are
+// members, so that a partition allocates nothing once they have grown.
+void NeighbourSearch::partition_pairs(const std::uint8_t* asleep) {
+  const std::size_t n = pair_first_.size();
+  partition_first_.resize(n);
+  partition_second_.resize(n);
+  std::size_t active = 0, resting = n;
+  for (std::size_t k = 0; k < n; ++k)  // active pairs from the front, resting ones from the back (reversed)
+    if (!(asleep[pair_first_[k]] && asleep[pair_second_[k]])) {
+      partition_first_[active] = pair_first_[k];
+      partition_second_[active++] = pair_second_[k];
+    } else {
+      partition_first_[--resting] = pair_first_[k];
+      partition_second_[resting] = pair_second_[k];
+    }
+  std::reverse(partition_first_.begin() + static_cast<std::ptrdiff_t>(active), partition_first_.end());
+  std::reverse(partition_second_.begin() + static_cast<std::ptrdiff_t>(active), partition_second_.end());
+  active_pair_count_ = active;
+  pair_first_.swap(partition_first_);
+  pair_second_.swap(partition_second_);
 }
 
 namespace {

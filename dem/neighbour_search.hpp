@@ -40,6 +40,10 @@ class NeighbourSearch {
   // `asleep` (per ball, dem/sleeping.hpp) the pairs of two sleepers are put
   // after all others: active_pair_count() says where they start.
   void rebuild(const Particles& particles, const std::vector<Wall>& walls, const std::uint8_t* asleep = nullptr);
+  // After balls fell asleep or woke, between rebuilds: the same pairs, partitioned anew (pairs of
+  // two sleepers last), without a search (the lists stay valid: no ball moved further).
+  void repartition(const std::uint8_t* asleep);
+  std::uint64_t repartition_count() const { return repartition_count_; }
   // Before particles.permute(kept) (balls removed): the per-ball wall lists follow their balls.
   void on_permute(const std::vector<std::int32_t>& kept_old_indices);
   // True when some ball moved more than half the skin since the last rebuild.
@@ -69,11 +73,13 @@ class NeighbourSearch {
 
  private:
   void rebuild_pairs(const Particles& particles);
+  void partition_pairs(const std::uint8_t* asleep);
   void rebuild_wall_candidates(const Particles& particles, const std::vector<Wall>& walls);
 
   double skin_;
   std::vector<Vector3> reference_positions_;
   std::vector<std::int32_t> pair_first_, pair_second_;
+  std::vector<std::int32_t> partition_first_, partition_second_;  // scratch of partition_pairs
   std::size_t active_pair_count_ = 0;
   std::vector<std::int32_t> wall_offsets_;
   std::vector<WallCandidate> wall_candidates_;
@@ -85,6 +91,7 @@ class NeighbourSearch {
   std::vector<std::array<double, 4>> cell_sorted_;              // x, y, z, radius of the balls in cell order
   std::vector<std::vector<std::int32_t>> thread_firsts_, thread_seconds_;  // per-thread pair lists, kept between rebuilds
   std::uint64_t rebuild_count_ = 0;
+  std::uint64_t repartition_count_ = 0;  // not checkpointed: a figure of the work done, like candidate_checks_
   std::uint64_t candidate_checks_ = 0;
 };
 

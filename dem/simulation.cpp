@@ -97,8 +97,9 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   contact_dissipation_.rolling_slip += tally_.dissipation.rolling_slip;
   if (measure_energy) last_elastic_ = tally_.elastic_energy;
   dropped_wall_contacts_ += tally_.dropped_wall_contacts;
-  for (Effect* effect : body_force_effects_) effect->add_body_forces(particles_);
-  for (Effect* effect : force_modifier_effects_) effect->modify_forces(particles_, dt);
+  const ActiveBalls balls = active_balls();
+  for (Effect* effect : body_force_effects_) effect->add_body_forces(particles_, balls);
+  for (Effect* effect : force_modifier_effects_) effect->modify_forces(particles_, balls, dt);
 }
 
 // The two half-steps work on the columns as plain arrays of doubles (three
@@ -281,9 +282,12 @@ void Simulation::step(bool measure_energy) {
   if (rebuild_requested_ || !pending_removals_.empty() || moved) rebuild();
   compute_forces(dt_, measure_energy);
   second_half_step();
-  for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, dt_);
+  if (!after_integration_effects_.empty()) {
+    const ActiveBalls balls = active_balls();
+    for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
+  }
   ++steps_;
-  if (sleep_ && sleep_->update(particles_, search_, contacts_->pair_touching(), dt_, steps_)) rebuild_requested_ = true;
+  if (sleep_ && sleep_->update(particles_, search_, contacts_->pair_touching(), dt_, steps_)) repartition_pairs();
   if (!after_step_effects_.empty()) run_after_step_effects();
 }
 
@@ -364,6 +368,20 @@ void Simulation::rebuild() {
   contacts_->on_rebuild(particles_, search_);
   if (sleep_) sleep_->on_rebuild(search_, contacts_->pair_touching());
   rebuild_requested_ = false;
+}
+
+// Balls fell asleep or woke: the pairs of two sleepers go to the end of the list (or come back),
+// the histories follow their pairs (by the balls' ids, as at a rebuild), and the sleep control
+// lists its boundary pairs anew. No search: the lists still hold every pair within reach.
+void Simulation::repartition_pairs() {
+  search_.repartition(sleep_->asleep());
+  contacts_->on_rebuild(particles_, search_);
+  sleep_->on_rebuild(search_, contacts_->pair_touching());
+}
+
+ActiveBalls Simulation::active_balls() const {
+  if (sleep_) return {sleep_->awake().data(), sleep_->awake().size()};
+  return {nullptr, particles_.size()};
 }
 
 void Simulation::permute_balls(const std::vector<std::int32_t>& kept) {

@@ -110,9 +110,12 @@ class Simulation {
   bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
   void second_half_step();
   void rebuild();
+  void repartition_pairs();  // after sleep or wake events (sleeping only)
   // Reorders the balls (kept: old indices in their new order, fewer when balls are removed) and
   // every per-ball column of the contacts, the search, the sleep control and the effects with them.
   void permute_balls(const std::vector<std::int32_t>& kept);
+  // The balls the per-ball effect hooks work on: the awake ones when balls sleep, else all.
+  ActiveBalls active_balls() const;
   void remove_walls_due();
   void run_after_step_effects();
   [[noreturn]] void report_non_finite() const;

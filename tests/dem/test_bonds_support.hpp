@@ -59,7 +59,7 @@ class Hold final : public Effect {
   Hold(std::set<std::size_t> fixed, std::set<std::size_t> spin_fixed) : fixed_(std::move(fixed)), spin_fixed_(std::move(spin_fixed)) {}
   std::string name() const override { return "hold"; }
   unsigned hooks() const override { return hook_force_modifier; }
-  void modify_forces(Particles& p, double) override {
+  void modify_forces(Particles& p, const ActiveBalls&, double) override {
     for (const std::size_t i : fixed_) p.velocity[i] = p.spin[i] = p.force[i] = p.torque[i] = Vector3::Zero();
     for (const std::size_t i : spin_fixed_) p.spin[i] = p.torque[i] = Vector3::Zero();
   }

@@ -171,7 +171,14 @@ TEST_CASE("A settled pile sleeps, stops all contact work, and ends where the pil
     TALUS_REPORT("t = " << with.time() << " s: " << sleep.asleep_count() << " asleep");
   }
   REQUIRE(sleep.asleep_count() == with.particles().size());
+  // Falling asleep re-partitions the pair list without a search: the balls fell asleep in many
+  // separate events, each of them a repartition, none of them a rebuild.
   run_for(without, with.time());
+  CHECK(with.neighbour_search().repartition_count() >= 10);
+  TALUS_REPORT("settling pile: " << with.neighbour_search().rebuild_count() << " rebuilds and "
+                                 << with.neighbour_search().repartition_count() << " repartitions with sleeping, "
+                                 << without.neighbour_search().rebuild_count() << " rebuilds without");
+  CHECK(with.neighbour_search().rebuild_count() <= without.neighbour_search().rebuild_count() + 1);
   with.step(false);
   CHECK(with.neighbour_search().active_pair_count() == 0);
   CHECK(with.last_step_tally().ball_ball_contacts == 0);
