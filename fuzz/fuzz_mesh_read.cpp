@@ -1,5 +1,5 @@
-// libFuzzer harness: wall-mesh files (OFF, PLY, STL, OBJ through CGAL's
-// readers and Talus's checks). The first byte picks the format, the rest is
+// libFuzzer harness: wall-mesh files (PLY, STL, OBJ through Talus's checks
+// and CGAL's readers, OFF through Talus's own reader). The first byte picks the format, the rest is
 // the file. Bad files must come back as MeshError naming the file.
 #include "fuzz/fuzz_support.hpp"
 #include "mesh/mesh_io.hpp"

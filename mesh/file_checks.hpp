@@ -3,7 +3,8 @@
 // "property" line before any "element" line crashes it, and a corrupt count
 // makes it allocate memory for billions of points. These checks refuse such
 // files with a MeshError naming the file, so that a damaged input gives a
-// message, not a crash. Internal to talus_mesh (used by mesh_io.cpp only).
+// message, not a crash. OFF files do not reach CGAL: Talus reads them itself
+// (off_reader.hpp). Internal to talus_mesh (used by mesh_io.cpp only).
 #pragma once
 
 #include <string>
@@ -20,9 +21,5 @@ void check_stl_layout(const std::string& path);
 // entry and every list is complete (so a corrupt list length, which CGAL
 // would allocate memory for, is refused). Defined in ply_check.cpp.
 void check_ply_structure(const std::string& path);
-
-// OFF: plain OFF only (the variants are refused), vertex and face counts that fit
-// in the file, faces whose corners are vertex indices.
-void check_off_header(const std::string& path);
 
 }  // namespace talus::mesh::detail

@@ -1,5 +1,5 @@
-// Mesh file IO with CGAL: STL, PLY, OFF and OBJ in, binary PLY and ASCII STL
-// out. This is the only place that turns files into dem::TriangleMesh, so it
+// Mesh file IO: STL, PLY and OBJ in through CGAL, OFF in through Talus's own
+// reader (off_reader.cpp), binary PLY and ASCII STL out. This is the only place that turns files into dem::TriangleMesh, so it
 // also enforces what the engine relies on: shared vertex indices (merged STL
 // corners), triangles only, indices in range, finite coordinates, no
 // zero-area triangle. Writers go through a temporary file and a rename so that
@@ -7,10 +7,10 @@
 #include "mesh/mesh_io.hpp"
 
 #include "mesh/file_checks.hpp"
+#include "mesh/off_reader.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/OBJ.h>
-#include <CGAL/IO/OFF.h>
 #include <CGAL/IO/PLY.h>
 #include <CGAL/IO/STL.h>
 
@@ -81,8 +81,8 @@ bool read_soup_with_cgal(MeshFormat format, const std::string& path, std::vector
   switch (format) {
     case MeshFormat::stl: return CGAL::IO::read_STL(path, points, polygons, quiet);
     case MeshFormat::ply: return CGAL::IO::read_PLY(path, points, polygons, quiet);
-    case MeshFormat::off: return CGAL::IO::read_OFF(path, points, polygons, quiet);
     case MeshFormat::obj: return CGAL::IO::read_OBJ(path, points, polygons, quiet);
+    case MeshFormat::off: break;  // read by detail::read_off, never by CGAL
   }
   return false;
 }
@@ -126,9 +126,6 @@ bool split_quad(const std::vector<Vector3>& vertices, const Triangle& first_thre
 }
 
 std::vector<Vector3> convert_points(const std::string& path, const std::vector<Point>& points) {
-  if (points.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
-    fail(path, fmt::format("{} vertices exceed the 32-bit index range", points.size()));
-  }
   std::vector<Vector3> vertices;
   vertices.reserve(points.size());
   for (const Point& point : points) {
@@ -144,6 +141,9 @@ std::vector<Vector3> convert_points(const std::string& path, const std::vector<P
 
 std::vector<Triangle> convert_polygons(const std::string& path, const std::vector<Vector3>& vertices,
                                        const std::vector<Polygon>& polygons) {
+  if (vertices.size() > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+    fail(path, fmt::format("{} vertices exceed the 32-bit index range", vertices.size()));
+  }
   std::vector<Triangle> triangles;
   triangles.reserve(polygons.size());
   for (std::size_t polygon_index = 0; polygon_index < polygons.size(); ++polygon_index) {
@@ -301,18 +301,13 @@ void write_atomically(const std::string& path, const std::function<void(std::ost
   }
 }
 
-}  // namespace
-
-TriangleMesh read_triangle_mesh(const std::string& path) {
-  const MeshFormat format = format_from_extension(path);
-  check_readable(path);
-  // CGAL's readers trust headers and counts; damaged files are refused here.
+// STL, PLY and OBJ through CGAL's readers, after Talus's checks of what
+// they trust (headers and counts): finite vertices and the polygons.
+void read_with_cgal(MeshFormat format, const std::string& path, std::vector<Vector3>& vertices,
+                    std::vector<Polygon>& polygons) {
   if (format == MeshFormat::stl) detail::check_stl_layout(path);
   if (format == MeshFormat::ply) detail::check_ply_structure(path);
-  if (format == MeshFormat::off) detail::check_off_header(path);
-
   std::vector<Point> points;
-  std::vector<Polygon> polygons;
   bool read_ok = false;
   try {
     read_ok = read_soup_with_cgal(format, path, points, polygons);
@@ -321,9 +316,24 @@ TriangleMesh read_triangle_mesh(const std::string& path) {
   }
   if (!read_ok) fail(path, fmt::format("not a readable {} file", format_name(format)));
   if (polygons.empty()) fail(path, "empty mesh, no triangle");
+  vertices = convert_points(path, points);
+}
 
+}  // namespace
+
+TriangleMesh read_triangle_mesh(const std::string& path) {
+  const MeshFormat format = format_from_extension(path);
+  check_readable(path);
   TriangleMesh mesh;
-  mesh.vertices = convert_points(path, points);
+  std::vector<Polygon> polygons;
+  if (format == MeshFormat::off) {
+    detail::OffSoup soup = detail::read_off(path);
+    if (soup.polygons.empty()) fail(path, "empty mesh, no triangle");
+    mesh.vertices = std::move(soup.vertices);
+    polygons = std::move(soup.polygons);
+  } else {
+    read_with_cgal(format, path, mesh.vertices, polygons);
+  }
   mesh.triangles = convert_polygons(path, mesh.vertices, polygons);
   if (format == MeshFormat::stl) {
     merge_equal_and_drop_unused_vertices(mesh);

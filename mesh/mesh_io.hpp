@@ -1,7 +1,7 @@
 // Reading and writing triangle meshes (terrain, walls, obstacles) for the
-// run-out engine. Every file format goes through CGAL's IO in mesh_io.cpp;
-// this header exposes only dem::TriangleMesh so that callers compile without
-// CGAL. A mesh that comes back from read_triangle_mesh is ready for the
+// run-out engine. STL, PLY and OBJ go through CGAL's IO in mesh_io.cpp, OFF
+// through Talus's own reader (off_reader.hpp); this header exposes only
+// dem::TriangleMesh so that callers compile without CGAL. A mesh that comes back from read_triangle_mesh is ready for the
 // engine: vertices shared between triangles by index, only triangles, no
 // degenerate (zero-area) triangle, every index in range.
 #pragma once
