@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdint>
 #include <filesystem>
@@ -57,6 +58,7 @@ struct PlyProperty {
   bool is_list = false;
   PlyType length_type;  // lists only
   PlyType value_type;
+  std::string name;
 };
 
 struct PlyElement {
@@ -81,11 +83,12 @@ PlyProperty parse_property(const std::string& path, int line_number, std::istrin
     const auto length_type = ply_type(second);
     const auto value_type = ply_type(third);
     if (!length_type || !length_type->is_integer || !value_type || fourth.empty()) malformed();
-    property = {true, *length_type, *value_type};
+    property = {true, *length_type, *value_type, fourth};
   } else {
     const auto value_type = ply_type(type);
     if (!value_type || second.empty()) malformed();
     property.value_type = *value_type;
+    property.name = second;
   }
   return property;
 }
@@ -121,6 +124,20 @@ void parse_header_line(const std::string& path, int line_number, const std::stri
   // "comment", "obj_info" and unknown keywords are ignored, as CGAL does.
 }
 
+// The vertex element must give x, y and z as numbers (not lists): CGAL ignores unknown header
+// keywords, so a misspelt "property" line (found by fuzzing, with the division by zero in
+// BodyWalker::skip_fixed_size) silently dropped a coordinate.
+void check_vertex_coordinates(const std::string& path, const PlyHeader& header) {
+  for (const PlyElement& element : header.elements) {
+    if (element.name != "vertex") continue;
+    for (const char* axis : {"x", "y", "z"}) {
+      const bool found = std::any_of(element.properties.begin(), element.properties.end(),
+                                     [&](const PlyProperty& property) { return !property.is_list && property.name == axis; });
+      if (!found) fail(path, fmt::format("PLY element 'vertex' has no property '{}'", axis));
+    }
+  }
+}
+
 // Reads the header up to "end_header"; leaves the stream at the body.
 PlyHeader read_header(const std::string& path, std::istream& stream) {
   constexpr std::streamoff longest_header = 1 << 20;  // bytes
@@ -133,7 +150,10 @@ PlyHeader read_header(const std::string& path, std::istream& stream) {
     // for CGAL, which read on and crashed at the property line that followed.
     std::string first_word;
     std::istringstream(line) >> first_word;
-    if (line_number > 2 && first_word == "end_header") return header;
+    if (line_number > 2 && first_word == "end_header") {
+      check_vertex_coordinates(path, header);
+      return header;
+    }
     parse_header_line(path, line_number, line, header);
   }
   fail(path, "PLY header has no 'end_header' line (truncated or not a PLY file)");
@@ -168,11 +188,16 @@ class BodyWalker {
     return false;
   }
 
+  // An element without lists, skipped by seek. An element of no entries may have no property
+  // (entry_bytes 0), which once divided by zero here (found by fuzzing).
   void skip_fixed_size(const PlyElement& element) {
+    if (element.count == 0) return;
     std::uint64_t entry_bytes = 0;
     for (const PlyProperty& property : element.properties) entry_bytes += property.value_type.bytes;
-    const std::uint64_t position = static_cast<std::uint64_t>(stream_.tellg());
+    const std::streamoff offset = stream_.tellg();
     const std::uint64_t file_size = std::filesystem::file_size(path_);
+    if (!stream_ || offset < 0 || static_cast<std::uint64_t>(offset) > file_size) fail_at(element, 0);
+    const auto position = static_cast<std::uint64_t>(offset);
     if (element.count > (file_size - position) / entry_bytes) fail_at(element, (file_size - position) / entry_bytes);
     stream_.seekg(static_cast<std::streamoff>(position + element.count * entry_bytes));
   }

@@ -129,6 +129,23 @@ TEST_CASE("a PLY line that only starts with end_header does not end the header",
   CHECK_THAT(read_error(fuzzed), ContainsSubstring(fuzzed) && ContainsSubstring("PLY header line 4: property before any element"));
 }
 
+TEST_CASE("a PLY element without entries or properties and a vertex without x are refused, not divided by", "[fast]") {
+  const ScratchDirectory directory("mesh-errors");
+  // Found by exploratory fuzzing (kept in its corpus as regression_ply_empty_element): a binary PLY whose
+  // misspelt property lines ("prhperty", "pMoperty") left the vertex element without x and the face
+  // element (0 entries) without any property; Talus's body walk divided by its entry size of 0 bytes.
+  const std::string fuzzed = directory.write("fuzzed.ply", std::string("ply\nformat binary_little_endian 1.0\nelement vertex 4\n"
+                                                                       "prhperty float x\nproperty float y\npropey\xe0\x97tfloat z\n"
+                                                                       "element face 0\npMoperty list uchar int vertex_indices\n"
+                                                                       "end_header\n") + std::string(48, '\0'));
+  CHECK_THAT(read_error(fuzzed), ContainsSubstring(fuzzed) && ContainsSubstring("PLY element 'vertex' has no property 'x'"));
+  // The division alone: a complete vertex element and a face element of no entries and no property.
+  const std::string no_faces = directory.write("no_faces.ply", std::string("ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+                                                                           "property float x\nproperty float y\nproperty float z\n"
+                                                                           "element face 0\nend_header\n") + std::string(36, '\0'));
+  CHECK_THAT(read_error(no_faces), ContainsSubstring(no_faces) && ContainsSubstring("not a readable PLY file"));  // CGAL finds no face list
+}
+
 TEST_CASE("OFF variants other than plain OFF are refused with their name", "[fast]") {
   const ScratchDirectory directory("mesh-errors");
   // Found by fuzz/fuzz_mesh_read.cpp in CI (kept in its corpus): a damaged COFF file overflowed a
