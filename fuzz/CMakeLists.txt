@@ -1,7 +1,8 @@
 # libFuzzer harnesses (clang only; configure with -DTALUS_FUZZ=ON, which also
 # instruments the libraries with -fsanitize=fuzzer-no-link). Run by
-# scripts/sanitize-and-fuzz.sh for a bounded time over the corpora in
-# fuzz/corpus/<harness>/; findings become regression tests.
+# scripts/sanitize-and-fuzz.sh over the corpora in fuzz/corpus/<harness>/: in
+# CI for a fixed number of inputs from a fixed seed (deterministic), by time
+# for exploration; findings become regression tests and corpus entries.
 foreach(harness scene_config raster_probe mesh_read)
   add_executable(fuzz_${harness} fuzz_${harness}.cpp)
   target_include_directories(fuzz_${harness} PRIVATE ${PROJECT_SOURCE_DIR})

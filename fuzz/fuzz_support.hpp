@@ -26,8 +26,20 @@ inline std::filesystem::path input_file(const std::uint8_t* data, std::size_t si
     std::filesystem::create_directories(path);
     return path;
   }();
-  const auto path = folder / ("input" + extension);
+  // A new name for every input (a 12-digit count), the previous input and any side file a reader
+  // wrote next to it (GDAL's .aux.xml) removed: no cache keyed by file name and modification time
+  // can carry one input's state into the next, which made the raster harness nondeterministic.
+  static std::uint64_t count = 0;
+  static std::filesystem::path previous;
+  if (!previous.empty()) {
+    std::filesystem::remove(previous);
+    std::filesystem::remove(previous.string() + ".aux.xml");
+  }
+  std::string number = std::to_string(++count);
+  number.insert(0, 12 - std::min<std::size_t>(12, number.size()), '0');
+  const auto path = folder / ("input-" + number + extension);
   std::ofstream(path, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  previous = path;
   return path;
 }
 

@@ -8,18 +8,41 @@
 #     pipeline tests run it) and the fuzz harnesses, not the benchmark runner;
 #  2. the `fast` tests there, as in the Release build, but for those listed
 #     in slow_under_sanitizers below (each with its reason);
-#  3. the libFuzzer harnesses of fuzz/, all three side by side, each for
-#     FUZZ_SECONDS (default 60) from its corpus in fuzz/corpus/<harness>/ (new
-#     inputs go to a scratch corpus under build-sanitize/, the repository's
-#     corpus is not changed); a crash leaves its input in
-#     build-sanitize/fuzz-findings/ and fails the run.
+#  3. the libFuzzer harnesses of fuzz/, all three side by side, from their
+#     corpora in fuzz/corpus/<harness>/ (new inputs go to a scratch corpus
+#     under build-sanitize/, emptied first; the repository's corpus is not
+#     changed); a crash leaves its input in build-sanitize/fuzz-findings/ and
+#     fails the run.
+# The fuzzing of CI is deterministic: each harness runs a fixed number of
+# inputs (-runs) from a fixed seed (-seed) in one process, so the same commit
+# gives the same result on every run, and CI passes or fails on the code, not
+# on chance. (Fuzzing by time, as before, found a new crash on some CI runs
+# and not on others.) The run counts are sized to about 40-60 s per harness
+# side by side on the 2-core machine; -max_total_time is only a safety cap.
+# Random exploration belongs in longer runs by time, outside CI: give SECONDS
+# (and optionally FUZZ_SEED) to fuzz each harness for that long from a random
+# (or that) seed; what such a run finds becomes a regression test and a
+# corpus entry (fuzz/corpus/<harness>/regression_*), which every later CI run
+# then replays. FUZZ_ONLY=1 skips the sanitized tests (part 2).
 # Times on the 2-core development machine: the README, "What CI runs".
-# Usage: bash scripts/sanitize-and-fuzz.sh [FUZZ_SECONDS]
+# Usage: bash scripts/sanitize-and-fuzz.sh            (CI: deterministic)
+#        [FUZZ_SEED=N] [FUZZ_ONLY=1] bash scripts/sanitize-and-fuzz.sh SECONDS   (exploratory)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds=${1:-60}
+explore_seconds=${1:-}
 build=build-sanitize
 jobs=${TALUS_CI_JOBS:-2}
+
+# libFuzzer orders its starting corpus by size and leaves files of equal size
+# in directory order, which differs between file systems: for the run to be
+# the same on every machine, every corpus file must have a size of its own.
+for harness in scene_config raster_probe mesh_read; do
+  same_size=$(stat -c %s "fuzz/corpus/$harness"/* | sort -n | uniq -d | tr '\n' ' ')
+  if [ -n "$same_size" ]; then
+    echo "fuzz/corpus/$harness has several files of $same_size bytes: give each its own size (add a byte)" >&2
+    exit 1
+  fi
+done
 
 # Fast tests left out under the sanitizers, because each takes minutes there
 # (CPU time under ASan+UBSan, 2026-12-12) and exercises no code path that the
@@ -40,8 +63,9 @@ slow_under_sanitizers=(
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=None \
   -DCMAKE_CXX_FLAGS="-O1 -g0" -DCMAKE_C_FLAGS="-O1 -g0" -DTALUS_SANITIZE=ON -DTALUS_FUZZ=ON
 harnesses=(scene_config raster_probe mesh_read)
-cmake --build "$build" -j"$jobs" --target talus test_dem test_ingest test_mesh test_coupling test_pipeline \
-  "${harnesses[@]/#/fuzz_}"
+targets=("${harnesses[@]/#/fuzz_}")
+[ "${FUZZ_ONLY:-0}" = 1 ] || targets+=(talus test_dem test_ingest test_mesh test_coupling test_pipeline)
+cmake --build "$build" -j"$jobs" --target "${targets[@]}"
 
 export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
@@ -49,16 +73,50 @@ excluded='^$'
 for name in "${slow_under_sanitizers[@]}"; do
   excluded+="|^$(printf '%s' "$name" | sed 's/[][\\.*^$(){}+?|]/\\&/g')\$"
 done
-ctest --test-dir "$build" --output-on-failure -j"$jobs" -L fast -E "$excluded"
+if [ "${FUZZ_ONLY:-0}" != 1 ]; then
+  ctest --test-dir "$build" --output-on-failure -j"$jobs" -L fast -E "$excluded"
+fi
 
-# The harnesses side by side: on 2 cores each gets two thirds of one for FUZZ_SECONDS.
+# CI's fuzzing budget: a fixed seed and number of inputs per harness (measured
+# side by side under the sanitizers on the 2-core machine, 2026-12-12; the
+# README, "What CI runs"). The cap of 600 s only stops a run gone wrong.
+declare -A ci_seed=([scene_config]=1 [raster_probe]=2 [mesh_read]=3)
+declare -A ci_runs=([scene_config]=90000 [raster_probe]=5000 [mesh_read]=150000)
+
+# What else makes a run differ from the last with the same seed (each found by
+# running a harness twice and comparing its logs): addresses (ASLR; pointer
+# values reach comparisons and hashes in the instrumented code), memory that a
+# reader uses without writing it (GDAL on damaged rasters: ASan fills every
+# allocation with the same byte here, not only its first 4 KiB), and network
+# access (a raster may name /vsicurl/ or cloud files: GDAL is kept off the
+# network). scene_config and mesh_read then repeat their run exactly;
+# raster_probe follows the same inputs for the first few hundred runs and
+# then can part ways (a comparison operand in the ingest code still varies,
+# not traced yet).
+export ASAN_OPTIONS="$ASAN_OPTIONS:max_malloc_fill_size=2147483647"
+export CPL_VSIL_CURL_ALLOWED_EXTENSIONS=.talus-none GDAL_HTTP_PROXY=127.0.0.1:9 GDAL_HTTP_MAX_RETRY=0 AWS_NO_SIGN_REQUEST=YES
+fixed_addresses=(setarch "$(uname -m)" -R)
+if ! "${fixed_addresses[@]}" true 2>/dev/null; then
+  echo "setarch -R is refused here (seccomp?): fuzzing with random addresses, runs may differ" >&2
+  fixed_addresses=()
+fi
+
+# The harnesses side by side: on 2 cores each gets two thirds of one.
 mkdir -p "$build/fuzz-findings"
 pids=()
 for harness in "${harnesses[@]}"; do
   scratch="$build/fuzz-corpus/$harness"
+  rm -rf "$scratch"
   mkdir -p "$scratch"
-  echo "fuzzing $harness for ${seconds} s"
-  "$build/fuzz_$harness" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  if [ -n "$explore_seconds" ]; then
+    budget=(-max_total_time="$explore_seconds")
+    [ -n "${FUZZ_SEED:-}" ] && budget+=(-seed="$FUZZ_SEED")
+    echo "fuzzing $harness for $explore_seconds s (exploratory)"
+  else
+    budget=(-seed="${ci_seed[$harness]}" -runs="${ci_runs[$harness]}" -max_total_time=600)
+    echo "fuzzing $harness: ${ci_runs[$harness]} inputs from seed ${ci_seed[$harness]}"
+  fi
+  "${fixed_addresses[@]}" "$build/fuzz_$harness" "${budget[@]}" -reload=0 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$build/fuzz-findings/${harness}-" "$scratch" "fuzz/corpus/$harness" > "$build/fuzz-$harness.log" 2>&1 &
   pids+=($!)
 done
@@ -66,9 +124,16 @@ failed=0
 for index in "${!harnesses[@]}"; do
   status=0
   wait "${pids[$index]}" || status=$?
-  echo "== fuzz_${harnesses[$index]}: exit $status"
-  tail -n 12 "$build/fuzz-${harnesses[$index]}.log"
+  harness=${harnesses[$index]}
+  echo "== fuzz_$harness: exit $status"
+  tail -n 12 "$build/fuzz-$harness.log"
   [ "$status" -eq 0 ] || failed=1
+  # A deterministic run must have run its whole budget, not stopped at the cap.
+  executed=$(awk '/^stat::number_of_executed_units:/ {print $2}' "$build/fuzz-$harness.log")
+  if [ -z "$explore_seconds" ] && [ "$status" -eq 0 ] && [ "${executed:-0}" -lt "${ci_runs[$harness]}" ]; then
+    echo "fuzz_$harness ran ${executed:-0} of its ${ci_runs[$harness]} inputs (stopped by the 600 s cap?)" >&2
+    failed=1
+  fi
 done
 if [ "$failed" -ne 0 ]; then
   echo "a fuzz harness failed; its input is in $build/fuzz-findings/" >&2
