@@ -87,14 +87,17 @@ declare -A ci_runs=([scene_config]=90000 [raster_probe]=5000 [mesh_read]=150000)
 # running a harness twice and comparing its logs): addresses (ASLR; pointer
 # values reach comparisons and hashes in the instrumented code), memory that a
 # reader uses without writing it (GDAL on damaged rasters: ASan fills every
-# allocation with the same byte here, not only its first 4 KiB), and network
+# allocation with the same byte here, not only its first 4 KiB), network
 # access (a raster may name /vsicurl/ or cloud files: GDAL is kept off the
-# network). scene_config and mesh_read then repeat their run exactly;
-# raster_probe follows the same inputs for the first few hundred runs and
+# network) and the size of the environment (it shifts every stack address
+# even with ASLR off: a harness gets only the variables below, so its run
+# does not depend on who starts it). scene_config and mesh_read then repeat
+# their run exactly (also with a different caller environment); raster_probe follows the same inputs for the first few hundred runs and
 # then can part ways (a comparison operand in the ingest code still varies,
 # not traced yet).
-export ASAN_OPTIONS="$ASAN_OPTIONS:max_malloc_fill_size=2147483647"
-export CPL_VSIL_CURL_ALLOWED_EXTENSIONS=.talus-none GDAL_HTTP_PROXY=127.0.0.1:9 GDAL_HTTP_MAX_RETRY=0 AWS_NO_SIGN_REQUEST=YES
+fuzz_environment=(env -i PATH=/usr/local/bin:/usr/bin:/bin "ASAN_OPTIONS=$ASAN_OPTIONS:max_malloc_fill_size=2147483647"
+  "UBSAN_OPTIONS=$UBSAN_OPTIONS" CPL_VSIL_CURL_ALLOWED_EXTENSIONS=.talus-none GDAL_HTTP_PROXY=127.0.0.1:9
+  GDAL_HTTP_MAX_RETRY=0 AWS_NO_SIGN_REQUEST=YES)
 fixed_addresses=(setarch "$(uname -m)" -R)
 if ! "${fixed_addresses[@]}" true 2>/dev/null; then
   echo "setarch -R is refused here (seccomp?): fuzzing with random addresses, runs may differ" >&2
@@ -116,7 +119,7 @@ for harness in "${harnesses[@]}"; do
     budget=(-seed="${ci_seed[$harness]}" -runs="${ci_runs[$harness]}" -max_total_time=600)
     echo "fuzzing $harness: ${ci_runs[$harness]} inputs from seed ${ci_seed[$harness]}"
   fi
-  "${fixed_addresses[@]}" "$build/fuzz_$harness" "${budget[@]}" -reload=0 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+  "${fixed_addresses[@]}" "${fuzz_environment[@]}" "$build/fuzz_$harness" "${budget[@]}" -reload=0 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
     -artifact_prefix="$build/fuzz-findings/${harness}-" "$scratch" "fuzz/corpus/$harness" > "$build/fuzz-$harness.log" 2>&1 &
   pids+=($!)
 done
