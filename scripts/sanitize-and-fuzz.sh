@@ -77,11 +77,12 @@ if [ "${FUZZ_ONLY:-0}" != 1 ]; then
   ctest --test-dir "$build" --output-on-failure -j"$jobs" -L fast -E "$excluded"
 fi
 
-# CI's fuzzing budget: a fixed seed and number of inputs per harness (measured
-# side by side under the sanitizers on the 2-core machine, 2026-12-12; the
-# README, "What CI runs"). The cap of 600 s only stops a run gone wrong.
+# CI's fuzzing budget: a fixed seed and number of inputs per harness, about
+# 1 min each side by side under the sanitizers on the free 2-core machine
+# (56 to 58 s, 2026-12-12; the README, "What CI runs"). The cap of 600 s only
+# stops a run gone wrong (a loaded machine takes up to twice as long).
 declare -A ci_seed=([scene_config]=1 [raster_probe]=2 [mesh_read]=3)
-declare -A ci_runs=([scene_config]=90000 [raster_probe]=5000 [mesh_read]=150000)
+declare -A ci_runs=([scene_config]=140000 [raster_probe]=8000 [mesh_read]=240000)
 
 # What else makes a run differ from the last with the same seed (each found by
 # running a harness twice and comparing its logs): addresses (ASLR; pointer
