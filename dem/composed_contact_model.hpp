@@ -127,11 +127,13 @@ class ComposedContactModel final : public ContactModel {
   }
 
   void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-               bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep) override {
+               bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t awake_count) override {
     ensure_wall_storage(particles.size());
     if (exclusion_ && (exclusion_->version() != exclusion_version_ || entry_of_pair_.size() != keys_.size())) map_exclusions();
     compute_ball_ball(particles, search, dt, measure_energy, tally);
-    compute_ball_wall(particles, search, walls, dt, measure_energy, tally, measure_energy ? nullptr : asleep);
+    const bool skip_sleepers = asleep != nullptr && !measure_energy;
+    compute_ball_wall(particles, search, walls, dt, measure_energy, tally, skip_sleepers ? asleep : nullptr,
+                      skip_sleepers ? awake_count : particles.size());
   }
   const std::vector<std::uint8_t>& pair_touching() const override { return touching_; }
 
@@ -220,7 +222,7 @@ class ComposedContactModel final : public ContactModel {
                        const std::int32_t* __restrict second, Vector3* __restrict force, Vector3* __restrict torque, double dt,
                        bool measure_energy, DissipationTally& local, double& elastic, std::size_t& contacts);
   void compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-                         bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep);
+                         bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t active_balls);
   struct WallScratch {  // per thread
     std::vector<WallContactGeometry> geometry;
     MeshContactScratch scratch;

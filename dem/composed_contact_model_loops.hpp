@@ -234,12 +234,16 @@ template <class Law>
 template <class Law>
 void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                                                   double dt, bool measure_energy, ContactStepTally& tally,
-                                                  const std::uint8_t* asleep) {
+                                                  const std::uint8_t* asleep, std::size_t active_balls) {
   constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
   const std::size_t n = p.size();
   double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
   std::size_t contacts = 0, overflow = 0, dropped = 0;
-#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow, dropped) num_threads(thread_count_for(n))
+  // The team as large as the work calls for: the balls (their buffered forces are summed here) or
+  // their wall candidates, whichever are more (the awake ones' share when balls sleep): a few
+  // thousand balls with many candidates each are worth two threads.
+  const std::size_t work = std::max(active_balls, n == 0 ? 0 : search.wall_candidate_count() * active_balls / n);
+#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow, dropped) num_threads(thread_count_for(work))
   {
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
     DissipationTally local;

@@ -71,7 +71,8 @@ class ContactModel {
   // skipped, except when measuring energy (the frozen springs' energy is
   // then tallied; evaluating them changes nothing, their balls do not move).
   virtual void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-                       bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep = nullptr) = 0;
+                       bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep = nullptr,
+                       std::size_t awake_count = 0) = 0;  // awake_count: balls awake, with `asleep` (sets the thread count)
   // Per pair of the neighbour list: 1 while the two balls touch.
   virtual const std::vector<std::uint8_t>& pair_touching() const = 0;
   virtual const WallContactTable& wall_contacts() const = 0;

@@ -97,6 +97,7 @@ Grid make_grid(const Particles& particles, double skin) {
 }  // namespace
 
 void NeighbourSearch::rebuild_pairs(const Particles& particles) {
+  const std::size_t pairs_before = pair_first_.size();  // the work estimate for the thread count
   pair_first_.clear();
   pair_second_.clear();
   const std::size_t n = particles.size();
@@ -125,7 +126,7 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
     const Vector3& q = particles.position[j];
     cell_sorted_[k] = {q.x(), q.y(), q.z(), particles.radius[j]};
   }
-  const int threads = thread_count_for(n);
+  const int threads = thread_count_for(std::max(n, pairs_before));
   thread_firsts_.resize(std::max<std::size_t>(thread_firsts_.size(), static_cast<std::size_t>(threads)));
   thread_seconds_.resize(thread_firsts_.size());
   const std::array<double, 4>* sorted = cell_sorted_.data();
@@ -220,7 +221,7 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
   wall_active_ = std::move(active);
   wall_skin_ = skin_;
   const double limit_squared = 0.25 * skin_ * skin_;
-  const int threads = thread_count_for(n);
+  const int threads = thread_count_for(std::max(n, wall_candidates_.size()));
   std::vector<std::vector<WallCandidate>> per_thread(static_cast<std::size_t>(threads));
   std::vector<std::int32_t> counts(n + 1, 0);
   std::size_t listed = 0;

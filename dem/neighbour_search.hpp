@@ -60,6 +60,7 @@ class NeighbourSearch {
   std::span<const WallCandidate> wall_candidates(std::size_t ball) const {
     return {wall_candidates_.data() + wall_offsets_[ball], wall_candidates_.data() + wall_offsets_[ball + 1]};
   }
+  std::size_t wall_candidate_count() const { return wall_candidates_.size(); }  // all balls' together
   std::uint64_t rebuild_count() const { return rebuild_count_; }
   // Ball pairs examined by the last rebuild (the distance tests of the cell search): its work.
   std::uint64_t candidate_checks() const { return candidate_checks_; }

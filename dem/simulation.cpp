@@ -89,7 +89,8 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   forces_cleared_ = false;
   tally_ = ContactStepTally{};
   for (Effect* effect : pair_force_effects_) effect->prepare_pairs(particles_, time_);
-  contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_, sleep_ ? sleep_->asleep() : nullptr);
+  contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_, sleep_ ? sleep_->asleep() : nullptr,
+                     sleep_ ? sleep_->awake().size() : particles_.size());
   for (Effect* effect : pair_force_effects_) effect->add_pair_forces(particles_, time_, dt);
   contact_dissipation_.normal_damping += tally_.dissipation.normal_damping;
   contact_dissipation_.shear_damping += tally_.dissipation.shear_damping;
