@@ -231,7 +231,7 @@ TEST_CASE("neighbour lists are rebuilt only when a ball moved more than half the
 
 TEST_CASE("neighbour lists and contact forces are identical for 1 and 2 threads", "[fast][neighbour]") {
   ThreadCountGuard guard;
-  const Particles particles = polydisperse(8000, 0.05, 0.3, 31);
+  const Particles particles = polydisperse(10000, 0.05, 0.3, 31);
   std::vector<Wall> walls{make_mesh_wall("floor", mixed_diagonal_grid(10, 10, 0.5, 8, Placement{Eigen::Matrix3d::Identity(), {0, 0, 1}}))};
   auto search_with = [&](int threads) {
     omp_set_num_threads(threads);
