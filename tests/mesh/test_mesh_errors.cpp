@@ -1,6 +1,7 @@
 // Every refusal of mesh_io throws MeshError with a message that names the
 // file and says what is wrong, so a user can fix the input without a debugger.
 #include "known_meshes.hpp"
+#include "mesh_error_support.hpp"
 #include "mesh/mesh_io.hpp"
 #include "support/scratch_directory.hpp"
 
@@ -18,25 +19,11 @@ using talus::dem::TriangleMesh;
 using talus::dem::Vector3;
 using talus::mesh::MeshError;
 using talus::mesh::read_triangle_mesh;
+using talus::mesh::test::mesh_error_message;
+using talus::mesh::test::read_error;
 using talus::test::ScratchDirectory;
 
 namespace {
-
-// The message of the MeshError that `action` throws; fails the test if it
-// throws nothing or something else.
-std::string mesh_error_message(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const MeshError& error) {
-    return error.what();
-  }
-  FAIL("no MeshError thrown");
-  return {};
-}
-
-std::string read_error(const std::string& path) {
-  return mesh_error_message([&] { read_triangle_mesh(path); });
-}
 
 std::string garbage_bytes(std::size_t count) {
   std::mt19937 generator(20240611);  // fixed seed: the same bytes on every run

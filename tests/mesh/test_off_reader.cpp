@@ -5,6 +5,7 @@
 // record is refused with the file, the line and what is wrong. The fuzzing
 // findings that led to this reader are in test_mesh_errors.cpp.
 #include "known_meshes.hpp"
+#include "mesh_error_support.hpp"
 #include "mesh/mesh_io.hpp"
 #include "support/scratch_directory.hpp"
 
@@ -23,21 +24,8 @@ using talus::dem::TriangleMesh;
 using talus::dem::Vector3;
 using talus::mesh::MeshError;
 using talus::mesh::read_triangle_mesh;
+using talus::mesh::test::read_error;
 using talus::test::ScratchDirectory;
-
-namespace {
-
-std::string read_error(const std::string& path) {
-  try {
-    read_triangle_mesh(path);
-  } catch (const MeshError& error) {
-    return error.what();
-  }
-  FAIL("no MeshError thrown for " << path);
-  return {};
-}
-
-}  // namespace
 
 TEST_CASE("OFF: comments, blank lines, CR LF and an unused vertex are read, a quad split", "[fast]") {
   const ScratchDirectory directory("off-reader");
