@@ -218,9 +218,11 @@ class ComposedContactModel final : public ContactModel {
 
   void compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy, ContactStepTally& tally);
   template <bool Excluding>
-  void ball_ball_range(std::size_t begin, std::size_t end, const Particles& p, const std::int32_t* __restrict first,
-                       const std::int32_t* __restrict second, Vector3* __restrict force, Vector3* __restrict torque, double dt,
-                       bool measure_energy, DissipationTally& local, double& elastic, std::size_t& contacts);
+  std::size_t list_touching_pairs(std::size_t begin, std::size_t end, const Particles& p, const std::int32_t* __restrict first,
+                                  const std::int32_t* __restrict second, std::int32_t* __restrict listed);
+  void evaluate_touching_pairs(const std::int32_t* __restrict listed, std::size_t count, const Particles& p,
+                               const std::int32_t* __restrict first, const std::int32_t* __restrict second, Vector3* __restrict force,
+                               Vector3* __restrict torque, double dt, bool measure_energy, DissipationTally& local, double& elastic);
   void compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                          bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t active_balls);
   struct WallScratch {  // per thread
@@ -246,6 +248,8 @@ class ComposedContactModel final : public ContactModel {
   WallContactTable walls_;
   std::vector<History> wall_history_;
   std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;
+  std::vector<std::int32_t> touching_list_;   // compute_ball_ball's touching pairs, per thread segment; kept: no allocation once grown
+  std::vector<std::size_t> touching_counts_;  // touching pairs in each thread's segment
   int buffered_threads_ = 1;  // threads whose ball-ball buffers compute_ball_wall still has to add
   const PairExclusion* exclusion_ = nullptr;  // set only when the scene has contact bonds
   std::uint64_t exclusion_version_ = 0;

@@ -1,48 +1,43 @@
 // The two force loops of ComposedContactModel (included by its header).
-// Ball-ball: parallel over pairs, each thread adding into its own force
-// buffer (thread 0 into the particles), then summed in a fixed order, so a
-// run is reproducible for a given thread count. Ball-wall: parallel over
+// Ball-ball: parallel over pairs (the touching ones shared out equally), each
+// thread adding into its own force buffer (thread 0 into the particles), then
+// summed in a fixed order, so a run is reproducible for a given thread count. Ball-wall: parallel over
 // balls, each ball's contacts found, matched to last step's and evaluated.
 #pragma once
 
 namespace talus::dem {
 
-// The pairs [begin, end) of one thread, adding into that thread's force and
-// torque columns. A function of its own, flattened (every call inlined), so
-// that the contact law compiles to one straight body with the columns'
-// pointers in registers; inside the OpenMP region GCC gave up inlining the
-// law's small Eigen helpers.
+// Ball-ball work is split in two passes so that every thread gets the same
+// share of contacts, not just of listed pairs (in a loose flow a fifth of the
+// pairs touch, and they bunch: where the block hits the slope). Pass 1, each
+// thread over an equal block of the pair list: which pairs touch; the
+// touching pairs' indices go to the shared list at the block's own offset.
+// Pass 2, after a barrier: the touching pairs, in list order, split equally
+// among the threads. Both splits depend only on the pair list and the thread
+// count, so a run stays reproducible for a given thread count.
+
+// Pass 1 over the pairs [begin, end): stores which touch (the outcome is
+// stored, not branched on: with a fifth of the pairs touching that branch was
+// mispredicted often), lists the touching ones in `listed`, clears the
+// history of the pairs that stopped touching (rare: predictable). Returns how
+// many it listed.
 template <class Law>
 template <bool Excluding>
-[[gnu::flatten]] void ComposedContactModel<Law>::ball_ball_range(std::size_t begin, std::size_t end, const Particles& p,
-                                                                 const std::int32_t* __restrict first,
-                                                                 const std::int32_t* __restrict second, Vector3* __restrict force,
-                                                                 Vector3* __restrict torque, double dt, bool measure_energy,
-                                                                 DissipationTally& local, double& elastic, std::size_t& contacts) {
+std::size_t ComposedContactModel<Law>::list_touching_pairs(std::size_t begin, std::size_t end, const Particles& p,
+                                                           const std::int32_t* __restrict first, const std::int32_t* __restrict second,
+                                                           std::int32_t* __restrict listed) {
   const Vector3* __restrict position = p.position.data();
-  const Vector3* __restrict velocity = p.velocity.data();
-  const Vector3* __restrict spin = p.spin.data();
   const double* __restrict radius = p.radius.data();
-  const double* __restrict mass = p.mass.data();
-  const std::int32_t* __restrict material = p.material.data();
   History* __restrict history = history_.data();
   std::uint8_t* __restrict touching = touching_.data();
-  double elastic_sum = 0.0;
-  std::size_t contact_count = 0;
   [[maybe_unused]] const std::int32_t* __restrict entry_of_pair = Excluding ? entry_of_pair_.data() : nullptr;
   [[maybe_unused]] const std::uint8_t* __restrict excluded = Excluding ? exclusion_->excluded() : nullptr;
-  // First pass: which pairs touch. The outcome is stored, not branched on (with a fifth of the
-  // listed pairs touching, that branch was mispredicted often); the touching pairs' indices go to a
-  // list, and the pairs that stopped touching lose their history (rare: predictable).
-  thread_local std::vector<std::int32_t> touching_pairs;  // per thread, kept: no allocation once warm
-  if (touching_pairs.size() < end - begin) touching_pairs.resize(end - begin);
-  std::int32_t* __restrict listed = touching_pairs.data();
-  std::size_t listed_count = 0;
   const auto overlapping = [&](std::size_t k) {
     const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
     const double radius_sum = radius[i] + radius[j];
     return (position[j] - position[i]).squaredNorm() < radius_sum * radius_sum;
   };
+  std::size_t listed_count = 0;
   for (std::size_t k = begin; k < end; ++k) {
     bool now;
     if constexpr (Excluding) {  // an intact contact bond carries this pair: no contact (and a fresh one once it breaks)
@@ -56,15 +51,34 @@ template <bool Excluding>
     listed[listed_count] = static_cast<std::int32_t>(k);
     listed_count += now;
   }
-  // Second pass: the touching pairs, in list order (the summation order of one pass).
-  for (std::size_t m = 0; m < listed_count; ++m) {
+  return listed_count;
+}
+
+// Pass 2 over `count` touching pairs, adding into one thread's force and
+// torque columns. A function of its own, flattened (every call inlined), so
+// that the contact law compiles to one straight body with the columns'
+// pointers in registers; inside the OpenMP region GCC gave up inlining the
+// law's small Eigen helpers.
+template <class Law>
+[[gnu::flatten]] void ComposedContactModel<Law>::evaluate_touching_pairs(const std::int32_t* __restrict listed, std::size_t count,
+                                                                         const Particles& p, const std::int32_t* __restrict first,
+                                                                         const std::int32_t* __restrict second, Vector3* __restrict force,
+                                                                         Vector3* __restrict torque, double dt, bool measure_energy,
+                                                                         DissipationTally& local, double& elastic) {
+  const Vector3* __restrict position = p.position.data();
+  const Vector3* __restrict velocity = p.velocity.data();
+  const Vector3* __restrict spin = p.spin.data();
+  const double* __restrict radius = p.radius.data();
+  const double* __restrict mass = p.mass.data();
+  const std::int32_t* __restrict material = p.material.data();
+  History* __restrict history = history_.data();
+  double elastic_sum = 0.0;
+  for (std::size_t m = 0; m < count; ++m) {
     const auto k = static_cast<std::size_t>(listed[m]);
     const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
     const Vector3 offset = position[j] - position[i];
     const double radius_sum = radius[i] + radius[j];
-    const double distance_squared = offset.squaredNorm();
-    ++contact_count;
-    const double distance = std::sqrt(distance_squared);
+    const double distance = std::sqrt(offset.squaredNorm());
     const Vector3 normal = offset / distance;
     const double overlap = radius_sum - distance;
     const Vector3 lever_i = (radius[i] - 0.5 * overlap) * normal;
@@ -84,8 +98,40 @@ template <bool Excluding>
     if (measure_energy) elastic_sum += Law::stored_energy(input, history[k]);
   }
   elastic += elastic_sum;
-  contacts += contact_count;
 }
+
+namespace detail {
+// Block `part` of `parts` equal contiguous blocks of [0, total), as schedule(static) makes them:
+// the first total % parts blocks take one more.
+inline std::pair<std::size_t, std::size_t> equal_block(std::size_t total, std::size_t part, std::size_t parts) {
+  const std::size_t base = total / parts, extra = total % parts;
+  const std::size_t begin = part * base + std::min(part, extra);
+  return {begin, begin + base + (part < extra ? 1 : 0)};
+}
+
+// The ball-wall loop's work, counted as one unit per ball (its buffered forces summed, its lists
+// looked at) plus this many per wall candidate (a triangle's closest point, the contact law when
+// it touches). Chosen by profiling the two threads of the slope benchmark (bench/RESULTS.md,
+// issue 8, session 5): at 2 their times in this loop differed by 11 %, at 1, 4 and 8 by 21, 53
+// and 41 % (one profile each: a guide, not a fit).
+inline constexpr std::size_t wall_candidate_work = 2;
+
+// The first ball of block `part` of `parts` contiguous blocks of equal work, from the candidates'
+// offsets (offsets[i]: the candidates of the balls before i, offsets[n] all of them): the smallest
+// i with i + wall_candidate_work * offsets[i] at least part / parts of the whole. Depends only on
+// the lists, so a thread's balls are the same on every run.
+inline std::size_t balanced_ball_block_start(const std::int32_t* offsets, std::size_t n, std::size_t part, std::size_t parts) {
+  const auto work_before = [offsets](std::size_t i) { return i + wall_candidate_work * static_cast<std::size_t>(offsets[i]); };
+  const std::size_t target = work_before(n) / parts * part + work_before(n) % parts * part / parts;
+  std::size_t low = 0, high = n;  // work_before(high) >= target holds throughout
+  while (low < high) {
+    const std::size_t middle = low + (high - low) / 2;
+    if (work_before(middle) >= target) high = middle;
+    else low = middle + 1;
+  }
+  return low;
+}
+}  // namespace detail
 
 template <class Law>
 void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy,
@@ -95,22 +141,38 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
   const std::size_t n = p.size();
   const int threads = thread_count_for(pair_count);
   prepare_thread_buffers(n, threads);
+  if (touching_list_.size() < pair_count) touching_list_.resize(pair_count);  // grows with the list, never shrinks
+  if (touching_counts_.size() < static_cast<std::size_t>(threads)) touching_counts_.resize(static_cast<std::size_t>(threads));
   const std::int32_t* first = search.pair_first().data();
   const std::int32_t* second = search.pair_second().data();
   double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
   std::size_t contacts = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts)
   {
-    const int thread = omp_get_thread_num();
-    Vector3* force = thread == 0 ? p.force.data() : force_buffers_[static_cast<std::size_t>(thread)].data();
-    Vector3* torque = thread == 0 ? p.torque.data() : torque_buffers_[static_cast<std::size_t>(thread)].data();
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
+    Vector3* force = thread == 0 ? p.force.data() : force_buffers_[thread].data();
+    Vector3* torque = thread == 0 ? p.torque.data() : torque_buffers_[thread].data();
+    const auto [begin, end] = detail::equal_block(pair_count, thread, team);
+    std::int32_t* segment = touching_list_.data() + begin;
+    touching_counts_[thread] = exclusion_ ? list_touching_pairs<true>(begin, end, p, first, second, segment)
+                                          : list_touching_pairs<false>(begin, end, p, first, second, segment);
+#pragma omp barrier
+    // This thread's share of the touching pairs, numbered across the segments of pass 1 in order.
+    std::size_t touching_total = 0;
+    for (std::size_t s = 0; s < team; ++s) touching_total += touching_counts_[s];
+    const auto [share_begin, share_end] = detail::equal_block(touching_total, thread, team);
     DissipationTally local;
-    // Contiguous blocks as schedule(static) makes them: the first pair_count % T threads take one more.
-    const auto t = static_cast<std::size_t>(thread), team = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t base = pair_count / team, extra = pair_count % team;
-    const std::size_t begin = t * base + std::min(t, extra), end = begin + base + (t < extra ? 1 : 0);
-    if (exclusion_) ball_ball_range<true>(begin, end, p, first, second, force, torque, dt, measure_energy, local, elastic, contacts);
-    else ball_ball_range<false>(begin, end, p, first, second, force, torque, dt, measure_energy, local, elastic, contacts);
+    std::size_t numbered = 0;  // touching pairs in the segments before s
+    for (std::size_t s = 0; s < team && numbered < share_end; ++s) {
+      const std::size_t count = touching_counts_[s];
+      const std::size_t from = std::max(share_begin, numbered), to = std::min(share_end, numbered + count);
+      if (from < to) {
+        const std::int32_t* listed = touching_list_.data() + detail::equal_block(pair_count, s, team).first + (from - numbered);
+        evaluate_touching_pairs(listed, to - from, p, first, second, force, torque, dt, measure_energy, local, elastic);
+        contacts += to - from;
+      }
+      numbered += count;
+    }
     normal_damping += local.normal_damping;
     shear_damping += local.shear_damping;
     slip += local.slip;
@@ -156,7 +218,7 @@ void ComposedContactModel<Law>::wall_contacts_of_ball(std::size_t i, const Parti
 }
 
 // One ball's wall contacts: found, matched with last step's, evaluated.
-// Flattened like ball_ball_range (every inline call expanded into it).
+// Flattened like evaluate_touching_pairs (every inline call expanded into it).
 template <class Law>
 [[gnu::flatten]] void ComposedContactModel<Law>::ball_wall_contacts(std::size_t i, Particles& p, const NeighbourSearch& search,
                                                                     const std::vector<Wall>& walls, double dt, bool measure_energy,
@@ -248,12 +310,19 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
     DissipationTally local;
     const auto buffered = static_cast<std::size_t>(buffered_threads_);
-    // Contiguous blocks, the same as the half-steps' and the effects' loops: each thread keeps
-    // working on the balls whose columns are in its own core's cache. (Chunks dealt round robin,
-    // tried first to spread the wall-touching balls, moved half the columns between the cores
-    // every step: 2 threads ran the slope at 1.04x one thread instead of 1.4x.)
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
+    // Contiguous blocks, close to the half-steps' and the effects' equal blocks, so that each
+    // thread mostly works on the balls whose columns are in its own core's cache, but of equal
+    // work: the balls near a wall are bunched (the lowest layers of the block), and equal blocks
+    // of balls left one thread waiting for the other. (Chunks dealt round robin, tried first to
+    // spread the wall-touching balls, moved half the columns between the cores every step:
+    // 2 threads ran the slope at 1.04x one thread instead of 1.4x.)
+    const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
+    std::size_t block_begin = detail::equal_block(n, thread, team).first, block_end = detail::equal_block(n, thread, team).second;
+    if (const auto& offsets = search.wall_candidate_offsets(); offsets.size() == n + 1 && team > 1) {
+      block_begin = detail::balanced_ball_block_start(offsets.data(), n, thread, team);
+      block_end = detail::balanced_ball_block_start(offsets.data(), n, thread + 1, team);
+    }
+    for (std::size_t i = block_begin; i < block_end; ++i) {
       for (std::size_t t = 1; t < buffered; ++t) {  // ball-ball forces of the other threads, in thread order
         Vector3& f = force_buffers_[t][i];
         Vector3& m = torque_buffers_[t][i];

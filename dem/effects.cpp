@@ -24,19 +24,14 @@ Vector3 EffectParameters::vector(const std::string& key) const {
 
 namespace {
 
-// Gravity as a body force, F = m g; potential energy -m g.x.
+// Gravity as a body force, F = m g; potential energy -m g.x. A uniform
+// acceleration: the engine starts every force computation from m g.
 class Gravity final : public Effect {
  public:
   explicit Gravity(const Vector3& acceleration) : acceleration_(acceleration) {}
   std::string name() const override { return "gravity"; }
   unsigned hooks() const override { return hook_body_force; }
-  void add_body_forces(Particles& p, const ActiveBalls& balls) override {
-#pragma omp parallel for schedule(static) num_threads(thread_count_for(balls.count))
-    for (std::size_t k = 0; k < balls.count; ++k) {
-      const std::size_t i = balls[k];
-      p.force[i] += p.mass[i] * acceleration_;
-    }
-  }
+  std::optional<Vector3> uniform_acceleration() const override { return acceleration_; }
   double potential_energy(const Particles& p) const override {
     double energy = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) energy -= p.mass[i] * acceleration_.dot(p.position[i]);
@@ -106,19 +101,22 @@ class RollingResistanceBySag final : public Effect {
   void after_integration(Particles& p, const ContactModel& contacts, const ActiveBalls& balls, double dt) override {
     constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
     const WallContactTable& table = contacts.wall_contacts();
+    if (spin_loss_per_force_.size() != p.size()) compute_spin_loss_per_force(p);
+    const double* __restrict loss_per_force = spin_loss_per_force_.data();
     double dissipated = 0.0;
 #pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(balls.count))
     for (std::size_t k = 0; k < balls.count; ++k) {
+      // The records of the few balls on a wall are scattered (a table of 12 slots per ball): fetch
+      // those of a ball a few places ahead while this one is worked on.
+      constexpr std::size_t ahead = 8;
+      if (k + ahead < balls.count && table.count[balls[k + ahead]] != 0) __builtin_prefetch(&table.records[balls[k + ahead] * K]);
       const std::size_t i = balls[k];
       if (table.count[i] == 0) continue;
-      const double r = p.radius[i];
-      const double c_rr = std::sqrt(2.0 * r * sag_ - sag_ * sag_);
-      const double lever = r * ((r - sag_) - 0.4 * r);
       const double before = p.spin[i].squaredNorm();
       for (std::size_t s = 0; s < table.count[i]; ++s) {
         const WallContactRecord& contact = table.records[i * K + s];
         if (contact.normal_force <= 0.0) continue;
-        const double decrement = contact.normal_force * p.inverse_mass[i] * c_rr * dt / lever;
+        const double decrement = contact.normal_force * loss_per_force[i] * dt;
         const Vector3 rolling = p.spin[i] - p.spin[i].dot(contact.normal) * contact.normal;
         const double magnitude = rolling.norm();
         if (magnitude == 0.0) continue;
@@ -128,15 +126,36 @@ class RollingResistanceBySag final : public Effect {
     }
     dissipated_ += dissipated;
   }
+  // The column follows its balls; after a restore (or in a new run) it is computed from the radii.
+  void on_permute(const std::vector<std::int32_t>& kept) override {
+    if (spin_loss_per_force_.empty()) return;
+    std::vector<double> kept_values(kept.size());
+    for (std::size_t k = 0; k < kept.size(); ++k) kept_values[k] = spin_loss_per_force_[static_cast<std::size_t>(kept[k])];
+    spin_loss_per_force_ = std::move(kept_values);
+  }
   double dissipated_energy() const override { return dissipated_; }
   void save_state(StateArchive& archive, const std::string& prefix) const override { archive.put_value(prefix + "dissipated", dissipated_); }
   void restore_state(const StateArchive& archive, const std::string& prefix) override {
     dissipated_ = archive.get_value<double>(prefix + "dissipated");
+    spin_loss_per_force_.clear();  // the balls may be others now: computed again from their radii
   }
 
  private:
+  // Eq. 14's constants of each ball, c_rr / (m r (r_rr - 2/5 r)) in 1/(N s) (the spin lost per
+  // newton of normal force and second), from its radius and mass: an optional column that only
+  // this effect allocates.
+  void compute_spin_loss_per_force(const Particles& p) {
+    spin_loss_per_force_.resize(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double r = p.radius[i];
+      const double c_rr = std::sqrt(2.0 * r * sag_ - sag_ * sag_);
+      const double lever = r * ((r - sag_) - 0.4 * r);
+      spin_loss_per_force_[i] = p.inverse_mass[i] * c_rr / lever;
+    }
+  }
   double sag_;  // m
   double dissipated_ = 0.0;
+  std::vector<double> spin_loss_per_force_;  // 1/(N s), per ball
 };
 
 std::mutex counts_mutex;

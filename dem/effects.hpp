@@ -16,6 +16,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -46,6 +47,10 @@ class Effect {
   virtual std::string name() const = 0;
   virtual unsigned hooks() const = 0;
   virtual void add_body_forces(Particles&, const ActiveBalls&) {}
+  // A body force m a with one acceleration a (m/s^2) for every ball, as gravity's: the engine then
+  // starts each force computation from m a instead of zero, in the pass that clears the forces,
+  // and does not call add_body_forces (a pass over the balls less).
+  virtual std::optional<Vector3> uniform_acceleration() const { return std::nullopt; }
   virtual void modify_forces(Particles&, const ActiveBalls&, double /*dt*/) {}
   virtual void after_integration(Particles&, const ContactModel&, const ActiveBalls&, double /*dt*/) {}
   // At the end of the step (time in s): ids appended to `removals` are removed

@@ -61,6 +61,8 @@ class NeighbourSearch {
     return {wall_candidates_.data() + wall_offsets_[ball], wall_candidates_.data() + wall_offsets_[ball + 1]};
   }
   std::size_t wall_candidate_count() const { return wall_candidates_.size(); }  // all balls' together
+  // Entry i: the wall candidates of the balls before ball i (n + 1 entries once listed).
+  const std::vector<std::int32_t>& wall_candidate_offsets() const { return wall_offsets_; }
   std::uint64_t rebuild_count() const { return rebuild_count_; }
   // Ball pairs examined by the last rebuild (the distance tests of the cell search): its work.
   std::uint64_t candidate_checks() const { return candidate_checks_; }

@@ -35,7 +35,12 @@ Simulation::Simulation(Particles particles, std::vector<Wall> walls, const Conta
   if (!(settings_.skin > 0.0)) throw std::invalid_argument("neighbour skin must be > 0 m");
   for (const auto& effect : effects_) {
     effect->check(particles_);
-    if (effect->hooks() & hook_body_force) body_force_effects_.push_back(effect.get());
+    if (const auto acceleration = effect->uniform_acceleration()) {
+      uniform_acceleration_ += *acceleration;
+      accelerated_ = true;
+    } else if (effect->hooks() & hook_body_force) {
+      body_force_effects_.push_back(effect.get());
+    }
     if (effect->hooks() & hook_force_modifier) force_modifier_effects_.push_back(effect.get());
     if (effect->hooks() & hook_after_integration) after_integration_effects_.push_back(effect.get());
     if (effect->hooks() & hook_after_step) after_step_effects_.push_back(effect.get());
@@ -79,10 +84,10 @@ std::vector<std::string> Simulation::effect_names() const {
 
 void Simulation::compute_forces(double dt, bool measure_energy) {
   const std::size_t n = particles_.size();
-  if (!forces_cleared_) {
+  if (!forces_cleared_) {  // forces start from the uniform body forces m a (none: zero)
 #pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
     for (std::size_t i = 0; i < n; ++i) {
-      particles_.force[i].setZero();
+      particles_.force[i] = particles_.mass[i] * uniform_acceleration_;
       particles_.torque[i].setZero();
     }
   }
@@ -108,8 +113,9 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
 // pointers in registers (an OpenMP region alone loses that); the arithmetic
 // is that of the Eigen expressions v += (dt/2 / m) F, in the same order, so
 // results are bit for bit the same. The first half-step also does the
-// neighbour lists' displacement test and clears force and torque for the
-// next force computation (one pass, not three). Each thread takes one
+// neighbour lists' displacement test and resets force (to the uniform body
+// forces m a, gravity's) and torque for the next force computation (one
+// pass, not four). Each thread takes one
 // contiguous block of balls; the flags and the finiteness sum do not depend
 // on the order they are combined in.
 namespace {
@@ -138,11 +144,13 @@ std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
 // Listed: the balls are listed[begin, end) (the awake ones, when balls
 // sleep), and force and torque are left for compute_forces to clear (the
 // sleepers' too); otherwise the balls begin..end-1.
-template <bool Displacement, bool Listed = false>
+// Accelerated: force is reset to m a (the uniform body forces, as gravity's) instead of zero.
+template <bool Displacement, bool Listed = false, bool Accelerated = false>
 HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, double dt, double* __restrict x,
                                double* __restrict v, double* __restrict w, double* __restrict f, double* __restrict t,
                                const double* __restrict inverse_mass, const double* __restrict inverse_inertia,
-                               const double* __restrict x0, const std::int32_t* __restrict listed = nullptr) {
+                               const double* __restrict x0, const std::int32_t* __restrict listed = nullptr,
+                               const double* __restrict mass = nullptr, const double* __restrict acceleration = nullptr) {
   HalfStepFlags flags;
   for (std::size_t m = begin; m < end; ++m) {
     const std::size_t i = Listed ? static_cast<std::size_t>(listed[m]) : m;
@@ -157,7 +165,7 @@ HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, 
       w[o + c] = spin;
       x[o + c] = position;
       if constexpr (!Listed) {
-        f[o + c] = 0.0;
+        f[o + c] = Accelerated ? mass[i] * acceleration[c] : 0.0;
         t[o + c] = 0.0;
       }
       flags.low[c] = std::min(flags.low[c], position);
@@ -206,6 +214,9 @@ bool Simulation::first_half_step() {
   const double* x0 = check_moved ? components(reference) : nullptr;
   const double* inverse_mass = particles_.inverse_mass.data();
   const double* inverse_inertia = particles_.inverse_inertia.data();
+  const bool accelerated = accelerated_;
+  const double* mass = particles_.mass.data();
+  const double* acceleration = uniform_acceleration_.data();
   double low[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, high[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
   double largest = 0.0;
   bool finite = true;
@@ -217,6 +228,9 @@ bool Simulation::first_half_step() {
     HalfStepFlags flags;
     if (listed) flags = check_moved ? kick_drift_clear<true, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed)
                                     : kick_drift_clear<false, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
+    else if (accelerated)
+      flags = check_moved ? kick_drift_clear<true, false, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, nullptr, mass, acceleration)
+                          : kick_drift_clear<false, false, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, nullptr, mass, acceleration);
     else flags = check_moved ? kick_drift_clear<true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0)
                              : kick_drift_clear<false>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0);
 #pragma omp critical(talus_half_step)

@@ -132,7 +132,9 @@ class Simulation {
   double critical_dt_ = 0, dt_ = 0, time_ = 0;
   std::uint64_t steps_ = 0;
   bool rebuild_requested_ = false;
-  bool forces_cleared_ = false;  // first_half_step zeroed force and torque once it had used them
+  Vector3 uniform_acceleration_ = Vector3::Zero();  // m/s^2, the sum of the effects' uniform accelerations (gravity)
+  bool accelerated_ = false;                         // some effect has one: forces start from m a
+  bool forces_cleared_ = false;  // first_half_step reset force (to m a) and torque once it had used them
   std::map<std::int64_t, std::string> pending_removals_;  // id -> reason
   std::vector<RemovedBall> removed_;
   double removed_energy_ = 0;

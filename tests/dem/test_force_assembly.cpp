@@ -1,0 +1,148 @@
+// How the step assembles its forces, checked against the plain way of doing
+// the same: gravity folded into the force reset (the engine starts each
+// force computation from m g) against gravity added as an ordinary body
+// force; the ball-ball contacts shared out among threads by touching pairs,
+// and the ball-wall loop's blocks of equal work, against one thread. Each
+// changes only the order of floating-point sums, so the runs agree to
+// rounding, and every contact is evaluated exactly once.
+#include "test_hard_support.hpp"
+
+#include "dem/composed_contact_model.hpp"
+#include "dem/parallel.hpp"
+
+#include <catch2/catch_test_macros.hpp>
+
+#include <random>
+
+using namespace talus::dem;
+using namespace talus::dem::test;
+
+namespace {
+// Gravity the general way: a body-force hook adding m g after the contacts.
+class GravityAsBodyForce final : public Effect {
+ public:
+  std::string name() const override { return "gravity"; }
+  unsigned hooks() const override { return hook_body_force; }
+  void add_body_forces(Particles& p, const ActiveBalls& balls) override {
+    for (std::size_t k = 0; k < balls.count; ++k) p.force[balls[k]] += p.mass[balls[k]] * Vector3(0, 0, -9.81);
+  }
+  double potential_energy(const Particles& p) const override {
+    double energy = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) energy += p.mass[i] * 9.81 * p.position[i].z();
+    return energy;
+  }
+};
+
+// A loose heap of balls dropped into a box with a triangulated floor: ball-ball and ball-wall
+// contacts, damping, rolling resistance; optionally with sleeping balls (the listed half-steps).
+// Dense: columns of balls 0.88-0.94 m wide 1 m apart, every neighbour within reach from the start.
+Simulation heap(std::size_t balls, std::unique_ptr<Effect> gravity_effect, int threads, bool sleeping, bool dense = false) {
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> radius(dense ? 0.44 : 0.3, dense ? 0.47 : 0.5), jitter(dense ? -0.02 : -0.1, dense ? 0.02 : 0.1);
+  const double spacing = dense ? 1.0 : 1.05;
+  Particles particles;
+  const int per_side = 12;
+  for (std::size_t i = 0; i < balls; ++i) {
+    const auto layer = static_cast<double>(i / (per_side * per_side));
+    const auto a = static_cast<double>((i / per_side) % per_side), b = static_cast<double>(i % per_side);
+    particles.add(ball({0.5 + spacing * a + jitter(random), 0.5 + spacing * b + jitter(random), 0.6 + spacing * layer}, radius(random)));
+  }
+  const double side = spacing * per_side;
+  std::vector<Wall> walls{make_mesh_wall("floor", mixed_diagonal_grid(8, 8, side / 8, 3)),
+                          make_plane_wall("x0", {0, 0, 0}, {1, 0, 0}), make_plane_wall("x1", {side, 0, 0}, {-1, 0, 0}),
+                          make_plane_wall("y0", {0, 0, 0}, {0, 1, 0}), make_plane_wall("y1", {0, side, 0}, {0, -1, 0})};
+  SimulationSettings settings;
+  settings.threads = threads;
+  settings.skin = 0.2;
+  if (sleeping) settings.sleep = SleepSettings{0.2, 0.05, 0.3};
+  ContactSetup setup = linear_setup(1e7);
+  setup.viscous_damping = true;
+  setup.ball_ball.normal_damping_ratio = 0.2;
+  setup.ball_wall.normal_damping_ratio = 0.2;
+  EffectParameters rolling;
+  rolling.numbers["sag"] = 0.01;
+  return Simulation(std::move(particles), std::move(walls), setup, effects_of(std::move(gravity_effect), make_effect("rolling_resistance", rolling)),
+                    settings);
+}
+
+double largest_distance(const std::vector<Vector3>& a, const std::vector<Vector3>& b) {
+  double largest = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) largest = std::max(largest, (a[i] - b[i]).norm());
+  return largest;
+}
+}  // namespace
+
+TEST_CASE("gravity folded into the force reset moves the balls as gravity added after the contacts", "[fast][effects]") {
+  ThreadCountGuard guard;
+  for (const bool sleeping : {false, true}) {
+    Simulation folded = heap(300, gravity(), 1, sleeping);
+    Simulation added = heap(300, std::make_unique<GravityAsBodyForce>(), 1, sleeping);
+    // 0.3 s: the heap falls, lands and starts to settle (contacts on the floor and between balls).
+    for (int block = 0; block < 30; ++block) {
+      folded.run_steps(100);
+      added.run_steps(100);
+      INFO("sleeping " << sleeping << ", after " << folded.step_count() << " steps");
+      REQUIRE(folded.last_step_tally().ball_ball_contacts == added.last_step_tally().ball_ball_contacts);
+      // Only the order of the force sums differs (m g first, or last): rounding, 1e-16 relative,
+      // grown by the collisions; 1e-9 m is far below any physical change and far above that.
+      REQUIRE(largest_distance(folded.particles().position, added.particles().position) < 1e-9);
+    }
+    CHECK(folded.last_step_tally().ball_ball_contacts > 100);
+    CHECK(folded.last_step_tally().ball_wall_contacts > 50);
+    CHECK(std::abs(folded.energy().potential - added.energy().potential) < 1e-9 * std::abs(added.energy().potential));
+  }
+}
+
+TEST_CASE("contacts shared out among two threads are each evaluated once, as on one thread", "[fast][effects]") {
+  ThreadCountGuard guard;
+  struct Block {
+    std::size_t ball_ball = 0, ball_wall = 0, pairs = 0;
+    std::vector<Vector3> positions;
+  };
+  // One run at a time: the thread count is the process's OpenMP setting, which each Simulation sets.
+  const auto run = [](int threads) {
+    // 3,000 balls: more than 4,096 listed pairs, so the ball-ball and ball-wall loops run on two threads.
+    Simulation sim = heap(3000, gravity(), threads, false, true);
+    std::vector<Block> blocks;
+    for (int block = 0; block < 8; ++block) {
+      sim.run_steps(50);
+      blocks.push_back({sim.last_step_tally().ball_ball_contacts, sim.last_step_tally().ball_wall_contacts,
+                        sim.neighbour_search().pair_count(), sim.particles().position});
+    }
+    return blocks;
+  };
+  const std::vector<Block> one = run(1), two = run(2);
+  for (std::size_t block = 0; block < one.size(); ++block) {
+    INFO("after " << 50 * (block + 1) << " steps");
+    REQUIRE(two[block].pairs >= minimum_parallel_work);
+    REQUIRE(one[block].ball_ball == two[block].ball_ball);
+    REQUIRE(one[block].ball_wall == two[block].ball_wall);
+    REQUIRE(largest_distance(one[block].positions, two[block].positions) < 1e-9);
+  }
+  CHECK(one.back().ball_ball > 1000);
+}
+
+TEST_CASE("the ball-wall loop's blocks are contiguous, cover every ball once and carry equal work", "[fast][effects]") {
+  // Candidates bunched at the start, as in a block whose lowest layers touch the slope.
+  std::vector<std::int32_t> offsets{0};
+  for (std::size_t i = 0; i < 10000; ++i) offsets.push_back(offsets.back() + (i < 2000 ? 6 : 0));
+  const std::size_t n = 10000, weight = detail::wall_candidate_work;
+  const auto work = [&](std::size_t begin, std::size_t end) {
+    return (end - begin) + weight * static_cast<std::size_t>(offsets[end] - offsets[begin]);
+  };
+  for (const std::size_t parts : {1u, 2u, 3u, 7u}) {
+    INFO(parts << " blocks");
+    CHECK(detail::balanced_ball_block_start(offsets.data(), n, 0, parts) == 0);
+    CHECK(detail::balanced_ball_block_start(offsets.data(), n, parts, parts) == n);
+    for (std::size_t part = 0; part < parts; ++part) {
+      const std::size_t begin = detail::balanced_ball_block_start(offsets.data(), n, part, parts);
+      const std::size_t end = detail::balanced_ball_block_start(offsets.data(), n, part + 1, parts);
+      REQUIRE(begin <= end);
+      // Each block's work is its share to within one ball's work (1 + 6 x weight).
+      const double share = static_cast<double>(work(0, n)) / static_cast<double>(parts);
+      CHECK(std::abs(static_cast<double>(work(begin, end)) - share) <= 1.0 + 6.0 * static_cast<double>(weight));
+    }
+  }
+  // Two blocks: the first holds far fewer balls than half, since its balls carry the candidates.
+  CHECK(detail::balanced_ball_block_start(offsets.data(), n, 1, 2) < 5000);
+}
