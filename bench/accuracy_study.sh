@@ -4,9 +4,9 @@
 # (the demo scene, every knob; one thread per run, one run at a time) into
 # OUT_DIR (default runs/accuracy), then copies its tables and figures
 # (accuracy_study.md, .json, accuracy_*.csv, accuracy_*.png) into
-# bench/results/accuracy/, where RESULTS.md shows them. About 15 minutes of
-# CPU time on the 2-core development machine: 15 to 20 minutes when it is quiet,
-# about an hour under the load of three other sessions.
+# bench/results/accuracy/, where RESULTS.md shows them. About 31 minutes of
+# one core on the 2-core development machine (session 5; ball counts up to
+# 20,000, whose run alone takes 13 minutes, most of it packing).
 # Usage (from the repository root, after building talus):
 #   bench/accuracy_study.sh [BUILD_DIR] [OUT_DIR] [-- extra talus bench arguments, e.g. --knob safety_factor]
 set -euo pipefail
