@@ -317,7 +317,7 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
     // spread the wall-touching balls, moved half the columns between the cores every step:
     // 2 threads ran the slope at 1.04x one thread instead of 1.4x.)
     const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
-    std::size_t block_begin = detail::equal_block(n, thread, team).first, block_end = detail::equal_block(n, thread, team).second;
+    auto [block_begin, block_end] = detail::equal_block(n, thread, team);  // before the first listing of wall candidates
     if (const auto& offsets = search.wall_candidate_offsets(); offsets.size() == n + 1 && team > 1) {
       block_begin = detail::balanced_ball_block_start(offsets.data(), n, thread, team);
       block_end = detail::balanced_ball_block_start(offsets.data(), n, thread + 1, team);

@@ -73,35 +73,43 @@ TEST_CASE("verification: undamped frictionless bouncing ball conserves energy wi
   }
 }
 
-TEST_CASE("verification: undamped frictionless pile of 40 balls in a box conserves energy within 1e-4 over 1e5 steps",
+// Ten packings, not one: the worst error is that of the hardest collision a packing happens to
+// have, between the measurements' phases of velocity Verlet's bounded oscillation, O((omega dt)^2)
+// of the energy in the contacts (omega dt about 0.07 at this safety factor), so a chaotic pile
+// gives a different worst value for every packing and every change of rounding. Measured over
+// these ten (2026-12-12): 4e-5 to 2.1e-4, half of them above 1e-4 (the bound of one packing
+// before); 3e-4 holds for every one.
+TEST_CASE("verification: undamped frictionless piles of 40 balls in a box conserve energy within 3e-4 over 1e5 steps",
           "[verification][slow]") {
-  std::mt19937 random(12345);
-  std::uniform_real_distribution<double> size(0.35, 0.5), jitter(-0.05, 0.05), speed(-0.5, 0.5);
-  Particles p;
-  for (int layer = 0; layer < 5; ++layer)
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 2; ++j) {
-        const Vector3 x(-1.5 + i + jitter(random), -0.5 + j + jitter(random), 0.6 + 1.05 * layer + jitter(random));
-        p.add(ball(x, {speed(random), speed(random), speed(random)}, size(random)));
-      }
-  const double half_x = 2.0, half_y = 1.0;
-  std::vector<Wall> walls{make_plane_wall("floor", {0, 0, 0}, {0, 0, 1}), make_plane_wall("west", {-half_x, 0, 0}, {1, 0, 0}),
-                          make_plane_wall("east", {half_x, 0, 0}, {-1, 0, 0}), make_plane_wall("south", {0, -half_y, 0}, {0, 1, 0}),
-                          make_plane_wall("north", {0, half_y, 0}, {0, -1, 0})};
-  ContactSetup cs;
-  cs.tangential_law = "none";
-  cs.ball_ball.normal_stiffness = 2e7;
-  cs.ball_wall.normal_stiffness = 1e7;
-  SimulationSettings s;
-  s.safety_factor = 0.05;
-  Simulation sim(std::move(p), std::move(walls), cs, effects_of(gravity({0, 0, -g})), s);
-  const Drift d = energy_drift(sim, 100000, 100);
-  const auto& tally = sim.last_step_tally();
-  INFO("worst energy error " << d.worst << " of " << d.scale << " J over " << sim.step_count() << " steps, " << sim.time()
-                             << " s; contacts at the end: " << tally.ball_ball_contacts << " ball-ball, " << tally.ball_wall_contacts
-                             << " ball-wall");
-  UNSCOPED_INFO("energy pile worst=" << d.worst);
-  CHECK(sim.particles().size() == 40);
-  CHECK(d.contacts_seen > 90000);  // the balls keep touching: a real test of the contact forces
-  CHECK(d.worst < 1e-4);
+  for (const unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u, 9u, 12345u}) {
+    std::mt19937 random(seed);
+    std::uniform_real_distribution<double> size(0.35, 0.5), jitter(-0.05, 0.05), speed(-0.5, 0.5);
+    Particles p;
+    for (int layer = 0; layer < 5; ++layer)
+      for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 2; ++j) {
+          const Vector3 x(-1.5 + i + jitter(random), -0.5 + j + jitter(random), 0.6 + 1.05 * layer + jitter(random));
+          p.add(ball(x, {speed(random), speed(random), speed(random)}, size(random)));
+        }
+    const double half_x = 2.0, half_y = 1.0;
+    std::vector<Wall> walls{make_plane_wall("floor", {0, 0, 0}, {0, 0, 1}), make_plane_wall("west", {-half_x, 0, 0}, {1, 0, 0}),
+                            make_plane_wall("east", {half_x, 0, 0}, {-1, 0, 0}), make_plane_wall("south", {0, -half_y, 0}, {0, 1, 0}),
+                            make_plane_wall("north", {0, half_y, 0}, {0, -1, 0})};
+    ContactSetup cs;
+    cs.tangential_law = "none";
+    cs.ball_ball.normal_stiffness = 2e7;
+    cs.ball_wall.normal_stiffness = 1e7;
+    SimulationSettings s;
+    s.safety_factor = 0.05;
+    Simulation sim(std::move(p), std::move(walls), cs, effects_of(gravity({0, 0, -g})), s);
+    const Drift d = energy_drift(sim, 100000, 100);
+    const auto& tally = sim.last_step_tally();
+    INFO("packing " << seed << ": worst energy error " << d.worst << " of " << d.scale << " J over " << sim.step_count() << " steps, "
+                    << sim.time() << " s; contacts at the end: " << tally.ball_ball_contacts << " ball-ball, " << tally.ball_wall_contacts
+                    << " ball-wall");
+    UNSCOPED_INFO("energy pile " << seed << " worst=" << d.worst);
+    CHECK(sim.particles().size() == 40);
+    CHECK(d.contacts_seen > 90000);  // the balls keep touching: a real test of the contact forces
+    CHECK(d.worst < 3e-4);
+  }
 }
