@@ -4,9 +4,9 @@
 # (the demo scene, every knob; one thread per run, one run at a time) into
 # OUT_DIR (default runs/accuracy), then copies its tables and figures
 # (accuracy_study.md, .json, accuracy_*.csv, accuracy_*.png) into
-# bench/results/accuracy/, where RESULTS.md shows them. About 31 minutes of
-# one core on the 2-core development machine (session 5; ball counts up to
-# 20,000, whose run alone takes 13 minutes, most of it packing).
+# bench/results/accuracy/, where RESULTS.md shows them. About an hour and a
+# half of one core on the 2-core development machine (sessions 5 and 6: the
+# 50,000-ball run alone an hour, the 20,000-ball run 13 minutes).
 # Usage (from the repository root, after building talus):
 #   bench/accuracy_study.sh [BUILD_DIR] [OUT_DIR] [-- extra talus bench arguments, e.g. --knob safety_factor]
 set -euo pipefail

@@ -78,9 +78,15 @@ class ComposedContactModel final : public ContactModel {
   void on_rebuild(const Particles& particles, const NeighbourSearch& search) override {
     group_touching_by_lower_id();
     const std::size_t n = search.pair_count();
-    std::vector<History> history(n);
-    std::vector<std::uint8_t> touching(n, 0), lower_first(n, 0);
-    std::vector<PairKey> keys(n);
+    // Filled into the spare columns of the last rebuild, then swapped: no allocation once grown.
+    std::vector<History>& history = spare_history_;
+    std::vector<std::uint8_t>& touching = spare_touching_;
+    std::vector<std::uint8_t>& lower_first = spare_lower_first_;
+    std::vector<PairKey>& keys = spare_keys_;
+    history.assign(n, History{});
+    touching.assign(n, 0);
+    lower_first.resize(n);
+    keys.resize(n);
     // Each new pair looks up its own history: independent, so in parallel.
 #pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
     for (std::size_t k = 0; k < n; ++k) {
@@ -99,6 +105,7 @@ class ComposedContactModel final : public ContactModel {
     lower_first_.swap(lower_first);
     keys_.swap(keys);
     ensure_wall_storage(particles.size());
+    list_reachable_balls(particles.size(), search);
     if (exclusion_) map_exclusions();
   }
 
@@ -129,6 +136,7 @@ class ComposedContactModel final : public ContactModel {
   void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t awake_count) override {
     ensure_wall_storage(particles.size());
+    if (!walls_.reachable_listed) list_reachable_balls(particles.size(), search);  // after a restore
     if (exclusion_ && (exclusion_->version() != exclusion_version_ || entry_of_pair_.size() != keys_.size())) map_exclusions();
     compute_ball_ball(particles, search, dt, measure_energy, tally);
     const bool skip_sleepers = asleep != nullptr && !measure_energy;
@@ -184,6 +192,7 @@ class ComposedContactModel final : public ContactModel {
     walls_.count = archive.get<std::uint8_t>("contacts/wall_count");
     walls_.records = archive.get<WallContactRecord>("contacts/wall_records");
     wall_history_ = archive.get<History>("contacts/wall_history");
+    walls_.reachable_listed = false;  // listed from the restored candidates and contacts at the next compute
     buffered_threads_ = 1;
   }
 
@@ -194,6 +203,15 @@ class ComposedContactModel final : public ContactModel {
     walls_.count.resize(n, 0);
     walls_.records.resize(n * K);
     wall_history_.resize(n * K);
+  }
+
+  // WallContactTable::reachable from the search's wall candidates and the current wall contacts.
+  void list_reachable_balls(std::size_t n, const NeighbourSearch& search) {
+    walls_.reachable.clear();
+    const bool listed = search.wall_candidate_offsets().size() == n + 1;  // candidates listed (a search with walls)
+    for (std::size_t i = 0; i < n; ++i)
+      if ((listed && !search.wall_candidates(i).empty()) || walls_.count[i] != 0) walls_.reachable.push_back(static_cast<std::int32_t>(i));
+    walls_.reachable_listed = true;
   }
 
   // The buffers of threads 1.. are all zero between steps (the reduction in
@@ -231,6 +249,15 @@ class ComposedContactModel final : public ContactModel {
     std::array<WallContactRecord, WallContactTable::capacity> records;
     std::array<History, WallContactTable::capacity> histories;
   };
+  struct WallLoopSums {  // what a ball-wall loop adds up
+    DissipationTally dissipation;
+    double elastic = 0.0;  // J
+    std::size_t contacts = 0, overflow = 0, dropped = 0;
+  };
+  void ball_wall_of_reachable(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+                              bool measure_energy, const std::uint8_t* asleep, WallLoopSums& sums);
+  void ball_wall_in_blocks(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+                           bool measure_energy, const std::uint8_t* asleep, int threads, WallLoopSums& sums);
   void ball_wall_contacts(std::size_t i, Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                           bool measure_energy, WallScratch& work, DissipationTally& local, double& elastic, std::size_t& contacts,
                           std::size_t& overflow, std::size_t& dropped);
@@ -243,6 +270,9 @@ class ComposedContactModel final : public ContactModel {
   std::vector<History> history_;
   std::vector<std::uint8_t> touching_, lower_first_;
   std::vector<PairKey> keys_;
+  std::vector<History> spare_history_;  // on_rebuild's new columns, swapped with the four above
+  std::vector<std::uint8_t> spare_touching_, spare_lower_first_;
+  std::vector<PairKey> spare_keys_;
   std::vector<std::int32_t> remap_offsets_, remap_cursor_;                  // on_rebuild's grouping, kept to reuse the memory
   std::vector<std::pair<std::int64_t, std::size_t>> remap_entries_;         // (higher id, old pair index)
   WallContactTable walls_;

@@ -2,7 +2,8 @@
 // Ball-ball: parallel over pairs (the touching ones shared out equally), each
 // thread adding into its own force buffer (thread 0 into the particles), then
 // summed in a fixed order, so a run is reproducible for a given thread count. Ball-wall: parallel over
-// balls, each ball's contacts found, matched to last step's and evaluated.
+// blocks of balls, each ball's contacts found, matched to last step's and evaluated; on one thread
+// only over the balls that can reach a wall (WallContactTable::reachable).
 #pragma once
 
 namespace talus::dem {
@@ -72,9 +73,12 @@ template <class Law>
   const double* __restrict mass = p.mass.data();
   const std::int32_t* __restrict material = p.material.data();
   History* __restrict history = history_.data();
-  double elastic_sum = 0.0;
-  for (std::size_t m = 0; m < count; ++m) {
-    const auto k = static_cast<std::size_t>(listed[m]);
+  struct Touching {  // one pair's contact input and levers
+    std::size_t k, i, j;
+    Vector3 lever_i, lever_j;  // m, from each centre to the contact point
+    ContactInput input;
+  };
+  const auto touching = [&](std::size_t k) {
     const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
     const Vector3 offset = position[j] - position[i];
     const double radius_sum = radius[i] + radius[j];
@@ -83,19 +87,37 @@ template <class Law>
     const double overlap = radius_sum - distance;
     const Vector3 lever_i = (radius[i] - 0.5 * overlap) * normal;
     const Vector3 lever_j = -(radius[j] - 0.5 * overlap) * normal;
-    const ContactInput input{normal,
-                             overlap,
-                             (velocity[i] + spin[i].cross(lever_i)) - (velocity[j] + spin[j].cross(lever_j)),
-                             spin[i] - spin[j],
-                             mass[i] * mass[j] / (mass[i] + mass[j]),
-                             radius[i] * radius[j] / radius_sum,
-                             &coefficients_.pair(material[i], material[j])};
-    const ContactOutput out = Law::evaluate(input, history[k], options_, dt, local);
-    force[i] += out.force;
-    force[j] -= out.force;
-    torque[i] += lever_i.cross(out.force) + out.moment;
-    torque[j] -= lever_j.cross(out.force) + out.moment;
-    if (measure_energy) elastic_sum += Law::stored_energy(input, history[k]);
+    return Touching{k, i, j, lever_i, lever_j,
+                    ContactInput{normal, overlap, (velocity[i] + spin[i].cross(lever_i)) - (velocity[j] + spin[j].cross(lever_j)),
+                                 spin[i] - spin[j], mass[i] * mass[j] / (mass[i] + mass[j]), radius[i] * radius[j] / radius_sum,
+                                 &coefficients_.pair(material[i], material[j])}};
+  };
+  const auto add = [&](const Touching& c, const ContactOutput& out) {
+    force[c.i] += out.force;
+    force[c.j] -= out.force;
+    torque[c.i] += c.lever_i.cross(out.force) + out.moment;
+    torque[c.j] -= c.lever_j.cross(out.force) + out.moment;
+  };
+  double elastic_sum = 0.0;
+  // Two contacts at a time: their evaluations are independent (the law reads no force), so the
+  // core works on the second while the first waits on its square roots and divisions. The forces
+  // and tallies are added in list order, as one at a time would: the same sums, bit for bit.
+  std::size_t m = 0;
+  for (; m + 1 < count; m += 2) {
+    const Touching a = touching(static_cast<std::size_t>(listed[m])), b = touching(static_cast<std::size_t>(listed[m + 1]));
+    const ContactOutput out_a = Law::evaluate(a.input, history[a.k], options_, dt, local);
+    const ContactOutput out_b = Law::evaluate(b.input, history[b.k], options_, dt, local);
+    add(a, out_a);
+    add(b, out_b);
+    if (measure_energy) {
+      elastic_sum += Law::stored_energy(a.input, history[a.k]);
+      elastic_sum += Law::stored_energy(b.input, history[b.k]);
+    }
+  }
+  if (m < count) {
+    const Touching a = touching(static_cast<std::size_t>(listed[m]));
+    add(a, Law::evaluate(a.input, history[a.k], options_, dt, local));
+    if (measure_energy) elastic_sum += Law::stored_energy(a.input, history[a.k]);
   }
   elastic += elastic_sum;
 }
@@ -206,11 +228,7 @@ void ComposedContactModel<Law>::wall_contacts_of_ball(std::size_t i, const Parti
         WallContactGeometry g;
         if (plane_contact(wall.plane, p.position[i], p.radius[i], wall_index, g)) geometry.push_back(g);
       } else {
-        scratch.hits.clear();
-        thread_local std::vector<std::int32_t> triangles;
-        triangles.clear();
-        for (std::size_t c = k; c < end; ++c) triangles.push_back(candidates[c].triangle);
-        mesh_contacts(*wall.mesh, triangles, p.position[i], p.radius[i], wall_index, geometry, scratch);
+        mesh_contacts(*wall.mesh, candidates.subspan(k, end - k), p.position[i], p.radius[i], wall_index, geometry, scratch);
       }
     }
     k = end;
@@ -293,19 +311,41 @@ template <class Law>
   contacts += new_count;
 }
 
+// Ball-wall contacts on one thread when there are no buffered ball-ball forces to add: only the
+// balls that can reach a wall (WallContactTable::reachable), in ascending order as in the blocks.
 template <class Law>
-void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
-                                                  double dt, bool measure_energy, ContactStepTally& tally,
-                                                  const std::uint8_t* asleep, std::size_t active_balls) {
+void ComposedContactModel<Law>::ball_wall_of_reachable(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
+                                                       double dt, bool measure_energy, const std::uint8_t* asleep,
+                                                       WallLoopSums& sums) {
+  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+  thread_local WallScratch work;  // kept from step to step: no allocation once warm
+  const std::int32_t* reachable = walls_.reachable.data();
+  const std::size_t count = walls_.reachable.size();
+  for (std::size_t k = 0; k < count; ++k) {
+    constexpr std::size_t ahead = 8;  // the records and histories of a ball a few places ahead, fetched now
+    if (k + ahead < count) {
+      __builtin_prefetch(&walls_.records[static_cast<std::size_t>(reachable[k + ahead]) * K]);
+      __builtin_prefetch(&wall_history_[static_cast<std::size_t>(reachable[k + ahead]) * K]);
+    }
+    const auto i = static_cast<std::size_t>(reachable[k]);
+    if (search.wall_candidates(i).empty() && walls_.count[i] == 0) continue;
+    if (asleep != nullptr && asleep[i]) continue;  // a sleeper's wall contacts stay as they are
+    ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, sums.dissipation, sums.elastic, sums.contacts, sums.overflow,
+                       sums.dropped);
+  }
+}
+
+// Ball-wall contacts over all balls in contiguous blocks of equal work, one per thread, each ball's
+// buffered ball-ball forces (threads 1..) added first.
+template <class Law>
+void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
+                                                    double dt, bool measure_energy, const std::uint8_t* asleep, int threads,
+                                                    WallLoopSums& sums) {
   constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
   const std::size_t n = p.size();
   double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
   std::size_t contacts = 0, overflow = 0, dropped = 0;
-  // The team as large as the work calls for: the balls (their buffered forces are summed here) or
-  // their wall candidates, whichever are more (the awake ones' share when balls sleep): a few
-  // thousand balls with many candidates each are worth two threads.
-  const std::size_t work = std::max(active_balls, n == 0 ? 0 : search.wall_candidate_count() * active_balls / n);
-#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow, dropped) num_threads(thread_count_for(work))
+#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow, dropped) num_threads(threads)
   {
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
     DissipationTally local;
@@ -347,18 +387,39 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
     slip += local.slip;
     rolling_slip += local.rolling_slip;
   }
+  sums.dissipation = {normal_damping, shear_damping, slip, rolling_slip};
+  sums.elastic = elastic;
+  sums.contacts = contacts;
+  sums.overflow = overflow;
+  sums.dropped = dropped;
+}
+
+template <class Law>
+void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
+                                                  double dt, bool measure_energy, ContactStepTally& tally,
+                                                  const std::uint8_t* asleep, std::size_t active_balls) {
+  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+  const std::size_t n = p.size();
+  // The team as large as the work calls for: the balls (their buffered forces are summed here) or
+  // their wall candidates, whichever are more (the awake ones' share when balls sleep): a few
+  // thousand balls with many candidates each are worth two threads.
+  const std::size_t work = std::max(active_balls, n == 0 ? 0 : search.wall_candidate_count() * active_balls / n);
+  const int threads = thread_count_for(work);
+  WallLoopSums sums;
+  if (threads == 1 && buffered_threads_ <= 1) ball_wall_of_reachable(p, search, walls, dt, measure_energy, asleep, sums);
+  else ball_wall_in_blocks(p, search, walls, dt, measure_energy, asleep, threads, sums);
   buffered_threads_ = 1;
-  if (overflow > 0)
-    throw std::runtime_error(std::to_string(overflow) + " ball(s) touch more than " + std::to_string(K) +
+  if (sums.overflow > 0)
+    throw std::runtime_error(std::to_string(sums.overflow) + " ball(s) touch more than " + std::to_string(K) +
                              " wall patches at once, the ones beyond the " + std::to_string(K) +
                              " deepest by more than 5 % of the radius; the wall mesh is degenerate or a ball is far inside it");
-  tally.dissipation.normal_damping += normal_damping;
-  tally.dissipation.shear_damping += shear_damping;
-  tally.dissipation.slip += slip;
-  tally.dissipation.rolling_slip += rolling_slip;
-  tally.elastic_energy += elastic;
-  tally.ball_wall_contacts += contacts;
-  tally.dropped_wall_contacts += dropped;
+  tally.dissipation.normal_damping += sums.dissipation.normal_damping;
+  tally.dissipation.shear_damping += sums.dissipation.shear_damping;
+  tally.dissipation.slip += sums.dissipation.slip;
+  tally.dissipation.rolling_slip += sums.dissipation.rolling_slip;
+  tally.elastic_energy += sums.elastic;
+  tally.ball_wall_contacts += sums.contacts;
+  tally.dropped_wall_contacts += sums.dropped;
 }
 
 }  // namespace talus::dem

@@ -33,6 +33,11 @@ struct WallContactTable {
   static constexpr int capacity = 12;  // a ball in a concave fan of a coarse TIN touches every face of it (7 seen in the demo at 10 m tolerance)
   std::vector<std::uint8_t> count;            // per ball
   std::vector<WallContactRecord> records;     // ball * capacity + slot
+  // The balls that can touch a wall before the next neighbour rebuild, ascending: those with wall
+  // candidates or wall contacts at the last rebuild (a ball gains wall contacts only from its
+  // candidates, and walls do not move). The loops over wall contacts visit these, not every ball.
+  std::vector<std::int32_t> reachable;
+  bool reachable_listed = false;  // `reachable` is current (false after a permutation or a restore, until the next compute)
 };
 
 // Ball pairs whose whole interaction something else carries (intact contact

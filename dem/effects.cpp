@@ -103,14 +103,17 @@ class RollingResistanceBySag final : public Effect {
     const WallContactTable& table = contacts.wall_contacts();
     if (spin_loss_per_force_.size() != p.size()) compute_spin_loss_per_force(p);
     const double* __restrict loss_per_force = spin_loss_per_force_.data();
+    // Only the balls that can reach a wall, when the table lists them (a superset of the awake balls
+    // with wall contacts: a sleeper's spin is zero, and this leaves it so).
+    const ActiveBalls visited = table.reachable_listed ? ActiveBalls{table.reachable.data(), table.reachable.size()} : balls;
     double dissipated = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(balls.count))
-    for (std::size_t k = 0; k < balls.count; ++k) {
+#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(visited.count))
+    for (std::size_t k = 0; k < visited.count; ++k) {
       // The records of the few balls on a wall are scattered (a table of 12 slots per ball): fetch
       // those of a ball a few places ahead while this one is worked on.
       constexpr std::size_t ahead = 8;
-      if (k + ahead < balls.count && table.count[balls[k + ahead]] != 0) __builtin_prefetch(&table.records[balls[k + ahead] * K]);
-      const std::size_t i = balls[k];
+      if (k + ahead < visited.count && table.count[visited[k + ahead]] != 0) __builtin_prefetch(&table.records[visited[k + ahead] * K]);
+      const std::size_t i = visited[k];
       if (table.count[i] == 0) continue;
       const double before = p.spin[i].squaredNorm();
       for (std::size_t s = 0; s < table.count[i]; ++s) {

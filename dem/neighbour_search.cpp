@@ -104,7 +104,8 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
   if (n < 2) return;
   const Grid grid = make_grid(particles, skin_);
   const std::size_t cell_count = static_cast<std::size_t>(grid.dims[0] * grid.dims[1] * grid.dims[2]);
-  std::vector<std::size_t> ball_cell(n);
+  std::vector<std::size_t>& ball_cell = ball_cell_;  // a member: no allocation once grown
+  ball_cell.resize(n);
   cell_start_.assign(cell_count + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vector3& p = particles.position[i];
@@ -113,10 +114,8 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
   }
   for (std::size_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_balls_.assign(n, 0);
-  {
-    std::vector<std::int32_t> cursor(cell_start_.begin(), cell_start_.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) cell_balls_[static_cast<std::size_t>(cursor[ball_cell[i]]++)] = static_cast<std::int32_t>(i);
-  }
+  cell_cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) cell_balls_[static_cast<std::size_t>(cell_cursor_[ball_cell[i]]++)] = static_cast<std::int32_t>(i);
   // The balls' positions and radii copied in cell order: the cells x = lo..hi
   // of one (y, z) row are then one contiguous run, read straight through.
   // Pairs come out in the same order as cell by cell, ball by ball.

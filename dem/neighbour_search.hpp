@@ -24,11 +24,6 @@
 
 namespace talus::dem {
 
-struct WallCandidate {
-  std::int32_t wall = -1;
-  std::int32_t triangle = -1;  // -1 for a plane
-};
-
 class NeighbourSearch {
  public:
   explicit NeighbourSearch(double skin = 0.1);
@@ -90,7 +85,8 @@ class NeighbourSearch {
   std::vector<std::uint8_t> wall_active_;    // the walls' active flags then (a change lists every ball again)
   double wall_skin_ = 0.0;                   // m, the skin they were listed with (a change lists every ball again)
   std::size_t wall_listings_ = 0;
-  std::vector<std::int32_t> cell_start_, cell_balls_;
+  std::vector<std::int32_t> cell_start_, cell_balls_, cell_cursor_;  // rebuild_pairs' cells (kept: no allocation once grown)
+  std::vector<std::size_t> ball_cell_;                                // each ball's cell, in rebuild_pairs
   std::vector<std::array<double, 4>> cell_sorted_;              // x, y, z, radius of the balls in cell order
   std::vector<std::vector<std::int32_t>> thread_firsts_, thread_seconds_;  // per-thread pair lists, kept between rebuilds
   std::uint64_t rebuild_count_ = 0;

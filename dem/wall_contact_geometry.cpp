@@ -103,8 +103,10 @@ bool vertex_contact_valid(const MeshGeometry& mesh, const MeshContactScratch& sc
   return true;
 }
 
-void collect_hits(const MeshGeometry& mesh, std::span<const std::int32_t> candidates, const Vector3& centre, double radius,
-                  MeshContactScratch& scratch) {
+// The candidates' triangles come from triangle_of(candidate).
+template <class Candidate, class TriangleOf>
+void collect_hits(const MeshGeometry& mesh, std::span<const Candidate> candidates, TriangleOf triangle_of, const Vector3& centre,
+                  double radius, MeshContactScratch& scratch) {
   scratch.hits.clear();
   const TriangleMesh& m = mesh.mesh();
   // Cheap rejections first, each a lower bound of the distance with a margin far above rounding
@@ -113,7 +115,8 @@ void collect_hits(const MeshGeometry& mesh, std::span<const std::int32_t> candid
   // bit): the bounding sphere (triangles beside the ball), then the plane (triangles of a steeper
   // or lower patch). Most candidates within the skin fail one of them.
   const double reach = radius + 1e-12 * (radius + centre.cwiseAbs().maxCoeff());
-  for (const std::int32_t triangle : candidates) {
+  for (const Candidate& candidate : candidates) {
+    const std::int32_t triangle = triangle_of(candidate);
     const auto t = static_cast<std::size_t>(triangle);
     const double sphere_reach = reach + mesh.bound_radius(t);
     if ((centre - mesh.bound_centre(t)).squaredNorm() >= sphere_reach * sphere_reach) continue;
@@ -128,11 +131,11 @@ void collect_hits(const MeshGeometry& mesh, std::span<const std::int32_t> candid
                             std::sqrt(distance_squared)});
   }
 }
-}  // namespace
 
-void mesh_contacts(const MeshGeometry& mesh, std::span<const std::int32_t> candidate_triangles, const Vector3& centre,
-                   double radius, std::int32_t wall, std::vector<WallContactGeometry>& out, MeshContactScratch& scratch) {
-  collect_hits(mesh, candidate_triangles, centre, radius, scratch);
+// The contacts of the hits collected: every face hit, then the edge and vertex hits whose normal
+// cone holds the centre and that no touching face or edge already covers.
+void emit_contacts(const MeshGeometry& mesh, const Vector3& centre, double radius, std::int32_t wall,
+                   std::vector<WallContactGeometry>& out, MeshContactScratch& scratch) {
   if (scratch.hits.empty()) return;
   scratch.accepted_edges.clear();
   scratch.accepted_vertices.clear();
@@ -163,6 +166,20 @@ void mesh_contacts(const MeshGeometry& mesh, std::span<const std::int32_t> candi
     const Vector3 normal = direction_or_normal(offset, hit.distance, mesh.normal(static_cast<std::size_t>(hit.triangle)));
     if (!already_emitted(out, first_output, hit.point, normal, radius)) out.push_back({wall, normal, hit.point, hit.distance});
   }
+}
+
+}  // namespace
+
+void mesh_contacts(const MeshGeometry& mesh, std::span<const std::int32_t> candidate_triangles, const Vector3& centre,
+                   double radius, std::int32_t wall, std::vector<WallContactGeometry>& out, MeshContactScratch& scratch) {
+  collect_hits(mesh, candidate_triangles, [](std::int32_t triangle) { return triangle; }, centre, radius, scratch);
+  emit_contacts(mesh, centre, radius, wall, out, scratch);
+}
+
+void mesh_contacts(const MeshGeometry& mesh, std::span<const WallCandidate> candidates, const Vector3& centre, double radius,
+                   std::int32_t wall, std::vector<WallContactGeometry>& out, MeshContactScratch& scratch) {
+  collect_hits(mesh, candidates, [](const WallCandidate& candidate) { return candidate.triangle; }, centre, radius, scratch);
+  emit_contacts(mesh, centre, radius, wall, out, scratch);
 }
 
 }  // namespace talus::dem

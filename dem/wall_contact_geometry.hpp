@@ -51,6 +51,9 @@ struct MeshContactScratch {
 // Appends the contacts of a ball (centre, radius) with the candidate triangles of one mesh.
 void mesh_contacts(const MeshGeometry& mesh, std::span<const std::int32_t> candidate_triangles, const Vector3& centre,
                    double radius, std::int32_t wall, std::vector<WallContactGeometry>& out, MeshContactScratch& scratch);
+// The same with the triangles of the search's candidate records (all of this mesh), read in place.
+void mesh_contacts(const MeshGeometry& mesh, std::span<const WallCandidate> candidates, const Vector3& centre, double radius,
+                   std::int32_t wall, std::vector<WallContactGeometry>& out, MeshContactScratch& scratch);
 
 // Contact of a ball with a half-space plane, if it touches (distance < radius).
 bool plane_contact(const PlaneWall& plane, const Vector3& centre, double radius, std::int32_t wall, WallContactGeometry& out);

@@ -81,4 +81,10 @@ struct Wall {
 Wall make_plane_wall(std::string name, const Vector3& point, const Vector3& normal);
 Wall make_mesh_wall(std::string name, TriangleMesh mesh);
 
+// A wall a ball may touch before the next neighbour rebuild (the search lists them per ball).
+struct WallCandidate {
+  std::int32_t wall = -1;
+  std::int32_t triangle = -1;  // -1 for a plane
+};
+
 }  // namespace talus::dem

@@ -12,6 +12,7 @@
 
 #include <catch2/catch_test_macros.hpp>
 
+#include <algorithm>
 #include <random>
 
 using namespace talus::dem;
@@ -145,4 +146,30 @@ TEST_CASE("the ball-wall loop's blocks are contiguous, cover every ball once and
   }
   // Two blocks: the first holds far fewer balls than half, since its balls carry the candidates.
   CHECK(detail::balanced_ball_block_start(offsets.data(), n, 1, 2) < 5000);
+}
+
+TEST_CASE("the wall-contact loops visit the balls that can reach a wall: every ball with candidates or contacts", "[fast][effects]") {
+  ThreadCountGuard guard;
+  // One thread: the ball-wall loop and rolling resistance then run over this list alone, so a ball
+  // missing from it would lose its wall contacts (the run above, against two threads, would part).
+  Simulation sim = heap(1000, gravity(), 1, false);
+  std::size_t largest_reach = 0;
+  for (int block = 0; block < 20; ++block) {
+    sim.run_steps(25);
+    const WallContactTable& table = sim.contact_model().wall_contacts();
+    const NeighbourSearch& search = sim.neighbour_search();
+    INFO("after " << sim.step_count() << " steps");
+    REQUIRE(table.reachable_listed);
+    REQUIRE(std::is_sorted(table.reachable.begin(), table.reachable.end()));
+    // Listed at the last rebuild (a ball that lost its candidates then may still be on it, until
+    // the next); a ball gains contacts only from its candidates, kept until the next rebuild.
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      if (!search.wall_candidates(i).empty() || table.count[i] != 0) {
+        INFO("ball " << i << ": " << search.wall_candidates(i).size() << " candidates, " << int{table.count[i]} << " contacts");
+        REQUIRE(std::binary_search(table.reachable.begin(), table.reachable.end(), static_cast<std::int32_t>(i)));
+      }
+    largest_reach = std::max(largest_reach, table.reachable.size());
+  }
+  CHECK(sim.last_step_tally().ball_wall_contacts > 50);
+  CHECK(largest_reach < sim.particles().size() / 2);  // the upper layers reach no wall: the loops skip them
 }
