@@ -30,7 +30,7 @@ class Gravity final : public Effect {
  public:
   explicit Gravity(const Vector3& acceleration) : acceleration_(acceleration) {}
   std::string name() const override { return "gravity"; }
-  unsigned hooks() const override { return hook_body_force; }
+  unsigned hooks() const override { return 0; }  // no per-ball pass: the engine starts each force sum from m g
   std::optional<Vector3> uniform_acceleration() const override { return acceleration_; }
   double potential_energy(const Particles& p) const override {
     double energy = 0.0;

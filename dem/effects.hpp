@@ -24,7 +24,7 @@
 namespace talus::dem {
 
 enum EffectHook : unsigned {
-  hook_body_force = 1u,        // adds forces after the contacts (gravity)
+  hook_body_force = 1u,        // adds forces after the contacts (buoyancy and drag; gravity declares a uniform acceleration instead)
   hook_force_modifier = 2u,    // changes the summed forces before the second half-kick (local damping)
   hook_after_integration = 4u, // changes velocities after the step's integration (rolling resistance by sag)
   hook_after_step = 8u,        // sees the finished step and may ask for balls to be removed (water entry)
@@ -49,7 +49,8 @@ class Effect {
   virtual void add_body_forces(Particles&, const ActiveBalls&) {}
   // A body force m a with one acceleration a (m/s^2) for every ball, as gravity's: the engine then
   // starts each force computation from m a instead of zero, in the pass that clears the forces,
-  // and does not call add_body_forces (a pass over the balls less).
+  // and does not call add_body_forces (a pass over the balls less). Such an effect must not also
+  // declare hook_body_force: the Simulation refuses it.
   virtual std::optional<Vector3> uniform_acceleration() const { return std::nullopt; }
   virtual void modify_forces(Particles&, const ActiveBalls&, double /*dt*/) {}
   virtual void after_integration(Particles&, const ContactModel&, const ActiveBalls&, double /*dt*/) {}

@@ -36,8 +36,9 @@ Simulation::Simulation(Particles particles, std::vector<Wall> walls, const Conta
   for (const auto& effect : effects_) {
     effect->check(particles_);
     if (const auto acceleration = effect->uniform_acceleration()) {
+      if (effect->hooks() & hook_body_force)  // the engine would never call its add_body_forces
+        throw std::invalid_argument("effect '" + effect->name() + "' declares both a uniform acceleration and a body-force hook");
       uniform_acceleration_ += *acceleration;
-      accelerated_ = true;
     } else if (effect->hooks() & hook_body_force) {
       body_force_effects_.push_back(effect.get());
     }
@@ -50,6 +51,7 @@ Simulation::Simulation(Particles particles, std::vector<Wall> walls, const Conta
       contacts_->set_pair_exclusion(exclusion);
     }
   }
+  accelerated_ = uniform_acceleration_ != Vector3::Zero();  // zero gravity: the forces start from zero, no mass column read
   critical_dt_ = contacts_->critical_time_step(particles_);
   for (const auto& effect : effects_) critical_dt_ = effect->limit_time_step(critical_dt_, particles_);
   if (settings_.time_step > 0.0) {

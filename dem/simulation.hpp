@@ -133,7 +133,7 @@ class Simulation {
   std::uint64_t steps_ = 0;
   bool rebuild_requested_ = false;
   Vector3 uniform_acceleration_ = Vector3::Zero();  // m/s^2, the sum of the effects' uniform accelerations (gravity)
-  bool accelerated_ = false;                         // some effect has one: forces start from m a
+  bool accelerated_ = false;                         // that sum is not zero: forces start from m a
   bool forces_cleared_ = false;  // first_half_step reset force (to m a) and torque once it had used them
   std::map<std::int64_t, std::string> pending_removals_;  // id -> reason
   std::vector<RemovedBall> removed_;

@@ -11,6 +11,7 @@
 #include "dem/parallel.hpp"
 
 #include <catch2/catch_test_macros.hpp>
+#include <catch2/matchers/catch_matchers_string.hpp>
 
 #include <algorithm>
 #include <random>
@@ -32,6 +33,14 @@ class GravityAsBodyForce final : public Effect {
     for (std::size_t i = 0; i < p.size(); ++i) energy += p.mass[i] * 9.81 * p.position[i].z();
     return energy;
   }
+};
+
+// Declares gravity's uniform acceleration and, wrongly, the body-force hook as well.
+class AccelerationAndBodyForce final : public Effect {
+ public:
+  std::string name() const override { return "both"; }
+  unsigned hooks() const override { return hook_body_force; }
+  std::optional<Vector3> uniform_acceleration() const override { return Vector3(0, 0, -9.81); }
 };
 
 // A loose heap of balls dropped into a box with a triangulated floor: ball-ball and ball-wall
@@ -172,4 +181,13 @@ TEST_CASE("the wall-contact loops visit the balls that can reach a wall: every b
   }
   CHECK(sim.last_step_tally().ball_wall_contacts > 50);
   CHECK(largest_reach < sim.particles().size() / 2);  // the upper layers reach no wall: the loops skip them
+}
+
+TEST_CASE("an effect with a uniform acceleration and a body-force hook is refused, not half run", "[fast][effects]") {
+  ThreadCountGuard guard;
+  // The engine folds a uniform acceleration into the force reset and never calls that effect's
+  // add_body_forces: declaring both would silently drop one of them.
+  REQUIRE_THROWS_WITH(heap(10, std::make_unique<AccelerationAndBodyForce>(), 1, false),
+                      Catch::Matchers::ContainsSubstring("'both' declares both a uniform acceleration and a body-force hook"));
+  CHECK(gravity()->hooks() == 0u);  // gravity itself has no per-ball pass
 }
