@@ -99,33 +99,23 @@ class RollingResistanceBySag final : public Effect {
                                   " m): Eq. 14 of Poisel & Preh needs r_rr - 2/5 r > 0");
   }
   void after_integration(Particles& p, const ContactModel& contacts, const ActiveBalls& balls, double dt) override {
-    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
     const WallContactTable& table = contacts.wall_contacts();
     if (spin_loss_per_force_.size() != p.size()) compute_spin_loss_per_force(p);
-    const double* __restrict loss_per_force = spin_loss_per_force_.data();
     // Only the balls that can reach a wall, when the table lists them (a superset of the awake balls
     // with wall contacts: a sleeper's spin is zero, and this leaves it so).
     const ActiveBalls visited = table.reachable_listed ? ActiveBalls{table.reachable.data(), table.reachable.size()} : balls;
     double dissipated = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : dissipated) num_threads(thread_count_for(visited.count))
-    for (std::size_t k = 0; k < visited.count; ++k) {
-      // The records of the few balls on a wall are scattered (a table of 12 slots per ball): fetch
-      // those of a ball a few places ahead while this one is worked on.
-      constexpr std::size_t ahead = 8;
-      if (k + ahead < visited.count && table.count[visited[k + ahead]] != 0) __builtin_prefetch(&table.records[visited[k + ahead] * K]);
-      const std::size_t i = visited[k];
-      if (table.count[i] == 0) continue;
-      const double before = p.spin[i].squaredNorm();
-      for (std::size_t s = 0; s < table.count[i]; ++s) {
-        const WallContactRecord& contact = table.records[i * K + s];
-        if (contact.normal_force <= 0.0) continue;
-        const double decrement = contact.normal_force * loss_per_force[i] * dt;
-        const Vector3 rolling = p.spin[i] - p.spin[i].dot(contact.normal) * contact.normal;
-        const double magnitude = rolling.norm();
-        if (magnitude == 0.0) continue;
-        p.spin[i] -= rolling * (std::min(decrement, magnitude) / magnitude);
-      }
-      dissipated += 0.5 / p.inverse_inertia[i] * (before - p.spin[i].squaredNorm());
+    // A team as for a loop over all the balls, each thread visiting the listed balls of its own ball
+    // block: the spins stay in the cache of the core whose half-steps work on them. (Split by the
+    // list, or on one thread when the list is short, the other core's first half-step took 1.4
+    // times as long, fetching the spins back: bench/RESULTS.md, issue 8, session 7.)
+    const int threads = thread_count_for(p.size());
+#pragma omp parallel reduction(+ : dissipated) num_threads(threads)
+    {
+      const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
+      const auto [begin, end] = visited.listed ? listed_ball_block(visited.listed, visited.count, p.size(), thread, team)
+                                               : ball_block(visited.count, thread, team);
+      dissipated = slow_spins(p, table, visited, begin, end, dt);
     }
     dissipated_ += dissipated;
   }
@@ -155,6 +145,35 @@ class RollingResistanceBySag final : public Effect {
       const double lever = r * ((r - sag_) - 0.4 * r);
       spin_loss_per_force_[i] = p.inverse_mass[i] * c_rr / lever;
     }
+  }
+  // Eq. 14 of Poisel & Preh for the visited balls [begin, end): each wall contact pressing with
+  // normal force N takes N c_rr / (m r (r_rr - 2/5 r)) dt off the rolling part of the spin (never
+  // more than all of it). Returns the rotational energy taken, J.
+  double slow_spins(Particles& p, const WallContactTable& table, const ActiveBalls& visited, std::size_t begin, std::size_t end,
+                    double dt) const {
+    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+    const double* __restrict loss_per_force = spin_loss_per_force_.data();
+    double dissipated = 0.0;
+    for (std::size_t k = begin; k < end; ++k) {
+      // The records of the few balls on a wall are scattered (a table of 12 slots per ball): fetch
+      // those of a ball a few places ahead while this one is worked on.
+      constexpr std::size_t ahead = 8;
+      if (k + ahead < end && table.count[visited[k + ahead]] != 0) __builtin_prefetch(&table.records[visited[k + ahead] * K]);
+      const std::size_t i = visited[k];
+      if (table.count[i] == 0) continue;
+      const double before = p.spin[i].squaredNorm();
+      for (std::size_t s = 0; s < table.count[i]; ++s) {
+        const WallContactRecord& contact = table.records[i * K + s];
+        if (contact.normal_force <= 0.0) continue;
+        const double decrement = contact.normal_force * loss_per_force[i] * dt;
+        const Vector3 rolling = p.spin[i] - p.spin[i].dot(contact.normal) * contact.normal;
+        const double magnitude = rolling.norm();
+        if (magnitude == 0.0) continue;
+        p.spin[i] -= rolling * (std::min(decrement, magnitude) / magnitude);
+      }
+      dissipated += 0.5 / p.inverse_inertia[i] * (before - p.spin[i].squaredNorm());
+    }
+    return dissipated;
   }
   double sag_;  // m
   double dissipated_ = 0.0;

@@ -135,8 +135,13 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
   std::uint64_t examined = 0;  // candidate balls looked at: the search's work, linear in n when all is well
 #pragma omp parallel num_threads(threads) reduction(+ : examined)
   {
-    auto& first = thread_firsts_[static_cast<std::size_t>(omp_get_thread_num())];
-    auto& second = thread_seconds_[static_cast<std::size_t>(omp_get_thread_num())];
+    // The thread's lists as vectors of its own, swapped out of the members (whose storage they keep
+    // from rebuild to rebuild): the members' headers share a cache line, and each push_back writing
+    // its end pointer there moved the line between the cores (false sharing: on two threads the
+    // search ran no faster than on one, bench/RESULTS.md, issue 8, session 7).
+    std::vector<std::int32_t> first, second;
+    first.swap(thread_firsts_[static_cast<std::size_t>(omp_get_thread_num())]);
+    second.swap(thread_seconds_[static_cast<std::size_t>(omp_get_thread_num())]);
     first.clear();
     second.clear();
 #pragma omp for schedule(static)
@@ -170,6 +175,8 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
           }
         }
     }
+    first.swap(thread_firsts_[static_cast<std::size_t>(omp_get_thread_num())]);
+    second.swap(thread_seconds_[static_cast<std::size_t>(omp_get_thread_num())]);
   }
   candidate_checks_ = examined;
   auto& firsts = thread_firsts_;
@@ -226,7 +233,7 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
   std::size_t listed = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : listed)
   {
-    auto& out = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+    std::vector<WallCandidate> out;  // the thread's own vector, moved to per_thread at the end (no false sharing, as above)
     std::vector<std::int32_t> triangles;
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
@@ -242,6 +249,7 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
       }
       counts[i + 1] = static_cast<std::int32_t>(out.size() - before);
     }
+    per_thread[static_cast<std::size_t>(omp_get_thread_num())] = std::move(out);
   }
   wall_listings_ = listed;
   for (std::size_t i = 0; i < n; ++i) counts[i + 1] += counts[i];

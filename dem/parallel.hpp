@@ -6,7 +6,10 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <utility>
 
 namespace talus::dem {
 
@@ -18,6 +21,27 @@ namespace talus::dem {
 inline constexpr std::size_t minimum_parallel_work = 4096;
 
 inline int thread_count_for(std::size_t work) { return work >= minimum_parallel_work ? omp_get_max_threads() : 1; }
+
+// Block `thread` of `threads` equal contiguous blocks of the balls 0 .. balls - 1 (as OpenMP's
+// schedule(static) deals them, to within one ball): the partition that the loops over balls of a
+// step share (the half-steps, the effects), so that a ball's columns stay in the cache of the core
+// that works on them. On the development machine a column moved between the two cores costs more
+// than the arithmetic on it (bench/RESULTS.md, issue 8, session 7).
+inline std::pair<std::size_t, std::size_t> ball_block(std::size_t balls, std::size_t thread, std::size_t threads) {
+  return {balls * thread / threads, balls * (thread + 1) / threads};
+}
+
+// The entries [begin, end) of an ascending list of ball indices that lie in
+// ball_block(balls, thread, threads): a loop over a few listed balls (those on a wall) split so
+// that each thread visits only the balls of its own block.
+inline std::pair<std::size_t, std::size_t> listed_ball_block(const std::int32_t* listed, std::size_t count, std::size_t balls,
+                                                             std::size_t thread, std::size_t threads) {
+  const auto [low, high] = ball_block(balls, thread, threads);
+  const auto position = [listed, count](std::size_t ball) {
+    return static_cast<std::size_t>(std::lower_bound(listed, listed + count, static_cast<std::int64_t>(ball)) - listed);
+  };
+  return {position(low), thread + 1 == threads ? count : position(high)};
+}
 
 
 }  // namespace talus::dem

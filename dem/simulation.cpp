@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 #include <utility>
 
 namespace talus::dem {
@@ -147,7 +148,8 @@ std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
 // sleep), and force and torque are left for compute_forces to clear (the
 // sleepers' too); otherwise the balls begin..end-1.
 // Accelerated: force is reset to m a (the uniform body forces, as gravity's) instead of zero.
-template <bool Displacement, bool Listed = false, bool Accelerated = false>
+// Bounds: the box around the positions is found (the domain test; without it the box stays empty).
+template <bool Displacement, bool Listed, bool Accelerated, bool Bounds>
 HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, double dt, double* __restrict x,
                                double* __restrict v, double* __restrict w, double* __restrict f, double* __restrict t,
                                const double* __restrict inverse_mass, const double* __restrict inverse_inertia,
@@ -170,14 +172,22 @@ HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, 
         f[o + c] = Accelerated ? mass[i] * acceleration[c] : 0.0;
         t[o + c] = 0.0;
       }
-      flags.low[c] = std::min(flags.low[c], position);
-      flags.high[c] = std::max(flags.high[c], position);
+      if constexpr (Bounds) {
+        flags.low[c] = std::min(flags.low[c], position);
+        flags.high[c] = std::max(flags.high[c], position);
+      }
       flags.sum[c] += position + spin;
       if constexpr (Displacement) displacement_squared += (position - x0[o + c]) * (position - x0[o + c]);
     }
     if constexpr (Displacement) flags.largest_displacement_squared = std::max(flags.largest_displacement_squared, displacement_squared);
   }
   return flags;
+}
+
+// Calls body(std::bool_constant<value>{}): a run-time flag made a template argument.
+template <class Body>
+auto with_flag(bool value, Body body) {
+  return value ? body(std::true_type{}) : body(std::false_type{});
 }
 
 template <bool Listed = false>
@@ -224,17 +234,21 @@ bool Simulation::first_half_step() {
   bool finite = true;
   const std::int32_t* listed = sleep_ ? sleep_->awake().data() : nullptr;
   const std::size_t count = sleep_ ? sleep_->awake().size() : n;
+  // The domain test, only when a ball can have left the domain without moving half the skin
+  // (otherwise this step rebuilds the lists, which removes it): most steps skip the box.
+  const bool bounds = domain != nullptr && (domain_near_ || !check_moved);
 #pragma omp parallel num_threads(thread_count_for(count))
   {
     const auto [begin, end] = thread_block(count);
-    HalfStepFlags flags;
-    if (listed) flags = check_moved ? kick_drift_clear<true, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed)
-                                    : kick_drift_clear<false, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
-    else if (accelerated)
-      flags = check_moved ? kick_drift_clear<true, false, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, nullptr, mass, acceleration)
-                          : kick_drift_clear<false, false, true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, nullptr, mass, acceleration);
-    else flags = check_moved ? kick_drift_clear<true>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0)
-                             : kick_drift_clear<false>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0);
+    const HalfStepFlags flags = with_flag(check_moved, [&](auto displacement) {
+      return with_flag(bounds, [&](auto bounded) {
+        if (listed) return kick_drift_clear<displacement, true, false, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
+        return with_flag(accelerated, [&](auto with_acceleration) {
+          return kick_drift_clear<displacement, false, with_acceleration, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass,
+                                                                                  inverse_inertia, x0, nullptr, mass, acceleration);
+        });
+      });
+    });
 #pragma omp critical(talus_half_step)
     {
       for (int c = 0; c < 3; ++c) {
@@ -249,7 +263,7 @@ bool Simulation::first_half_step() {
   // before the contacts pass it to the neighbours: the ball named is the one that went wrong.
   if (!finite) report_non_finite();
   forces_cleared_ = listed == nullptr;
-  if (domain && count > 0)
+  if (bounds && count > 0)
     for (int c = 0; c < 3; ++c)
       if (!(low[c] >= domain->low[c] && high[c] <= domain->high[c])) rebuild_requested_ = true;
   const bool moved = largest > limit_squared;
@@ -384,7 +398,24 @@ void Simulation::rebuild() {
   search_.rebuild(particles_, walls_, sleep_ ? sleep_->asleep() : nullptr);
   contacts_->on_rebuild(particles_, search_);
   if (sleep_) sleep_->on_rebuild(search_, contacts_->pair_touching());
+  find_balls_near_domain_faces();
   rebuild_requested_ = false;
+}
+
+// Whether a ball lies within half the skin of a face of the domain (with a margin for rounding):
+// until the next rebuild, every ball stays within half the skin of where it is now (a ball moving
+// farther makes the step rebuild, and the rebuild removes the balls outside), so otherwise none
+// can leave the domain before then, and the half-steps need not bound the positions.
+void Simulation::find_balls_near_domain_faces() {
+  domain_near_ = false;
+  if (!settings_.domain) return;
+  const Box& domain = *settings_.domain;
+  const double reach = 0.5 * search_.skin() * (1.0 + 1e-6);
+  for (std::size_t i = 0; i < particles_.size() && !domain_near_; ++i) {
+    const Vector3& p = particles_.position[i];
+    const double margin = 1e-12 * (1.0 + p.cwiseAbs().maxCoeff());  // rounding of the positions added up over the steps
+    domain_near_ = !((p.array() - domain.low.array()).minCoeff() > reach + margin && (domain.high.array() - p.array()).minCoeff() > reach + margin);
+  }
 }
 
 // Balls fell asleep or woke: the pairs of two sleepers go to the end of the list (or come back),

@@ -118,6 +118,7 @@ class Simulation {
   ActiveBalls active_balls() const;
   void remove_walls_due();
   void run_after_step_effects();
+  void find_balls_near_domain_faces();
   [[noreturn]] void report_non_finite() const;
 
   Particles particles_;
@@ -135,6 +136,9 @@ class Simulation {
   Vector3 uniform_acceleration_ = Vector3::Zero();  // m/s^2, the sum of the effects' uniform accelerations (gravity)
   bool accelerated_ = false;                         // that sum is not zero: forces start from m a
   bool forces_cleared_ = false;  // first_half_step reset force (to m a) and torque once it had used them
+  // A ball may be outside the domain without having moved half the skin since the last rebuild
+  // (one lay within half the skin of the domain's faces then): the half-step must bound the positions.
+  bool domain_near_ = true;
   std::map<std::int64_t, std::string> pending_removals_;  // id -> reason
   std::vector<RemovedBall> removed_;
   double removed_energy_ = 0;

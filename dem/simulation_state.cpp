@@ -150,6 +150,7 @@ void Simulation::restore_state(const StateArchive& archive) {
   steps_ = archive.get_value<std::uint64_t>("engine/steps");
   rebuild_requested_ = archive.get_value<std::uint8_t>("engine/rebuild_requested") != 0;
   forces_cleared_ = archive.get_value<std::uint8_t>("engine/forces_cleared") != 0;
+  domain_near_ = true;  // not archived: the half-steps bound the positions until the next rebuild finds out
   pending_removals_.clear();
   std::istringstream pending_reasons(archive.get_text("engine/pending_reasons"));
   for (const std::int64_t id : archive.get<std::int64_t>("engine/pending_removals")) std::getline(pending_reasons, pending_removals_[id]);

@@ -103,7 +103,7 @@ TEST_CASE("gravity folded into the force reset moves the balls as gravity added 
   }
 }
 
-TEST_CASE("contacts shared out among two threads are each evaluated once, as on one thread", "[fast][effects]") {
+TEST_CASE("contacts shared out among two to four threads are each evaluated once, as on one thread", "[fast][effects]") {
   ThreadCountGuard guard;
   struct Block {
     std::size_t ball_ball = 0, ball_wall = 0, pairs = 0;
@@ -121,13 +121,17 @@ TEST_CASE("contacts shared out among two threads are each evaluated once, as on 
     }
     return blocks;
   };
-  const std::vector<Block> one = run(1), two = run(2);
-  for (std::size_t block = 0; block < one.size(); ++block) {
-    INFO("after " << 50 * (block + 1) << " steps");
-    REQUIRE(two[block].pairs >= minimum_parallel_work);
-    REQUIRE(one[block].ball_ball == two[block].ball_ball);
-    REQUIRE(one[block].ball_wall == two[block].ball_wall);
-    REQUIRE(largest_distance(one[block].positions, two[block].positions) < 1e-9);
+  // Threads 1.. add into buffers of their own, summed in thread order: three and four as well as two.
+  const std::vector<Block> one = run(1);
+  for (const int threads : {2, 3, 4}) {
+    const std::vector<Block> many = run(threads);
+    for (std::size_t block = 0; block < one.size(); ++block) {
+      INFO(threads << " threads, after " << 50 * (block + 1) << " steps");
+      REQUIRE(many[block].pairs >= minimum_parallel_work);
+      REQUIRE(one[block].ball_ball == many[block].ball_ball);
+      REQUIRE(one[block].ball_wall == many[block].ball_wall);
+      REQUIRE(largest_distance(one[block].positions, many[block].positions) < 1e-9);
+    }
   }
   CHECK(one.back().ball_ball > 1000);
 }
@@ -155,6 +159,34 @@ TEST_CASE("the ball-wall loop's blocks are contiguous, cover every ball once and
   }
   // Two blocks: the first holds far fewer balls than half, since its balls carry the candidates.
   CHECK(detail::balanced_ball_block_start(offsets.data(), n, 1, 2) < 5000);
+}
+
+TEST_CASE("a listed loop's thread blocks hold the listed balls of each thread's ball block, in order, each once", "[fast][effects]") {
+  // The rolling-resistance loop over the balls on a wall: each thread must visit exactly the listed
+  // balls of its own block of the half-steps, so that the spins stay in its core's cache.
+  std::mt19937 random(11);
+  for (const std::size_t balls : {1u, 5u, 1000u, 10362u}) {
+    std::vector<std::int32_t> listed;
+    std::bernoulli_distribution chosen(0.1);
+    for (std::size_t i = 0; i < balls; ++i)
+      if (chosen(random) || i == 0 || i + 1 == balls) listed.push_back(static_cast<std::int32_t>(i));
+    for (const std::size_t threads : {1u, 2u, 3u, 8u}) {
+      INFO(balls << " balls, " << listed.size() << " listed, " << threads << " threads");
+      std::size_t next = 0;  // the blocks follow one another: together the whole list, each entry once
+      for (std::size_t thread = 0; thread < threads; ++thread) {
+        const auto [begin, end] = listed_ball_block(listed.data(), listed.size(), balls, thread, threads);
+        const auto [low, high] = ball_block(balls, thread, threads);
+        REQUIRE(begin == next);
+        REQUIRE(begin <= end);
+        for (std::size_t k = begin; k < end; ++k) {
+          CHECK(static_cast<std::size_t>(listed[k]) >= low);
+          CHECK(static_cast<std::size_t>(listed[k]) < high);
+        }
+        next = end;
+      }
+      CHECK(next == listed.size());
+    }
+  }
 }
 
 TEST_CASE("the wall-contact loops visit the balls that can reach a wall: every ball with candidates or contacts", "[fast][effects]") {

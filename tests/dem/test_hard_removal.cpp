@@ -7,12 +7,57 @@
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_string.hpp>
 
+#include <algorithm>
 #include <limits>
+#include <random>
 #include <set>
 
 using namespace talus::dem;
 using namespace talus::dem::test;
 using Catch::Matchers::ContainsSubstring;
+
+// The half-steps bound the positions only while some ball lay within half the skin of a face of
+// the domain at the last rebuild (a ball farther in cannot leave before the next rebuild). Fast
+// balls from everywhere in the box, towards every face, with skins from a hundredth of the radius
+// to forty radii: after every step no ball remaining is outside, and each removed one is recorded
+// where it first was outside.
+TEST_CASE("a ball is removed in the step it leaves the domain, wherever it was at the last rebuild", "[fast][hard]") {
+  const Box domain{{-10, -10, -10}, {10, 10, 10}};
+  for (const double skin : {0.001, 0.03, 0.3, 4.0}) {
+    std::mt19937 random(7);
+    std::uniform_real_distribution<double> coordinate(-9.5, 9.5), speed(-300.0, 300.0), fast(100.0, 300.0);
+    std::bernoulli_distribution positive(0.5);
+    Particles particles;
+    for (int k = 0; k < 60; ++k) {
+      Vector3 velocity(speed(random), speed(random), speed(random));  // m/s; the k % 3 component at least 100 m/s
+      velocity[k % 3] = positive(random) ? fast(random) : -fast(random);
+      particles.add(ball({coordinate(random), coordinate(random), coordinate(random)}, 0.1, velocity));
+    }
+    SimulationSettings settings;
+    settings.domain = domain;
+    settings.skin = skin;
+    settings.time_step = 1e-4;  // s: a ball moves up to 5 cm a step, from a fiftieth to ten times the half skin
+    Simulation sim(std::move(particles), {}, linear_setup(1e5), {}, settings);
+    std::vector<Vector3> before(sim.particles().position);
+    std::vector<std::int64_t> ids(sim.particles().id);
+    for (int s = 0; s < 2000 && !sim.particles().empty(); ++s) {
+      const std::size_t removed_before = sim.removed_balls().size();
+      sim.step();
+      for (const Vector3& position : sim.particles().position) REQUIRE(domain.contains(position));
+      for (std::size_t r = removed_before; r < sim.removed_balls().size(); ++r) {
+        const RemovedBall& gone = sim.removed_balls()[r];
+        REQUIRE_FALSE(domain.contains(gone.position));
+        const auto index = static_cast<std::size_t>(std::find(ids.begin(), ids.end(), gone.id) - ids.begin());
+        REQUIRE(index < ids.size());
+        CHECK(domain.contains(before[index]));  // inside one step earlier: it left in this step
+      }
+      before = sim.particles().position;
+      ids = sim.particles().id;
+    }
+    INFO("skin " << skin << " m");
+    CHECK(sim.removed_balls().size() == 60);
+  }
+}
 
 TEST_CASE("balls leaving the domain are removed and counted with id, time and position", "[fast][hard]") {
   // A 6 x 6 lattice of balls over a floor that covers only x < 3; the domain ends at z = -2.
@@ -34,6 +79,7 @@ TEST_CASE("balls leaving the domain are removed and counted with id, time and po
     sim.step();
     // Every step: balls in + removed == initial, no id both present and removed.
     REQUIRE(sim.particles().size() + sim.removed_balls().size() == initial);
+    for (const Vector3& position : sim.particles().position) REQUIRE(settings.domain->contains(position));  // none left behind
     for (std::size_t r = removed_before; r < sim.removed_balls().size(); ++r) {
       const RemovedBall& gone = sim.removed_balls()[r];
       CHECK(gone.time == sim.time());  // recorded in the step it left
