@@ -139,9 +139,9 @@ struct HalfStepFlags {
   bool finite() const { return std::isfinite(sum[0] + sum[1] + sum[2]); }
 };
 
+// This thread's block of the n balls (or listed balls): the partition the loops over balls share.
 std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
-  const auto thread = static_cast<std::size_t>(omp_get_thread_num()), threads = static_cast<std::size_t>(omp_get_num_threads());
-  return {n * thread / threads, n * (thread + 1) / threads};
+  return ball_block(n, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
 }
 
 // Listed: the balls are listed[begin, end) (the awake ones, when balls
