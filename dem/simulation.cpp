@@ -239,7 +239,8 @@ bool Simulation::first_half_step() {
   const bool bounds = domain != nullptr && (domain_near_ || !check_moved);
 #pragma omp parallel num_threads(thread_count_for(count))
   {
-    const auto [begin, end] = thread_block(count);
+    const std::pair<std::size_t, std::size_t> block = thread_block(count);
+    const std::size_t begin = block.first, end = block.second;  // not a structured binding: the lambdas below capture them
     const HalfStepFlags flags = with_flag(check_moved, [&](auto displacement) {
       return with_flag(bounds, [&](auto bounded) {
         if (listed) return kick_drift_clear<displacement, true, false, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
