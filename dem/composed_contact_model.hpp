@@ -258,9 +258,11 @@ class ComposedContactModel final : public ContactModel {
                               bool measure_energy, const std::uint8_t* asleep, WallLoopSums& sums);
   void ball_wall_in_blocks(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                            bool measure_energy, const std::uint8_t* asleep, int threads, WallLoopSums& sums);
+  void prefetch_wall_slots(std::size_t i) const;
+  void ball_wall_if_any(std::size_t i, Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+                        bool measure_energy, const std::uint8_t* asleep, WallScratch& work, WallLoopSums& sums);
   void ball_wall_contacts(std::size_t i, Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-                          bool measure_energy, WallScratch& work, DissipationTally& local, double& elastic, std::size_t& contacts,
-                          std::size_t& overflow, std::size_t& dropped);
+                          bool measure_energy, WallScratch& work, WallLoopSums& sums);
   void wall_contacts_of_ball(std::size_t i, const Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                              std::vector<WallContactGeometry>& geometry, MeshContactScratch& scratch) const;
 

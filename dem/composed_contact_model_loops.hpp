@@ -240,8 +240,7 @@ void ComposedContactModel<Law>::wall_contacts_of_ball(std::size_t i, const Parti
 template <class Law>
 [[gnu::flatten]] void ComposedContactModel<Law>::ball_wall_contacts(std::size_t i, Particles& p, const NeighbourSearch& search,
                                                                     const std::vector<Wall>& walls, double dt, bool measure_energy,
-                                                                    WallScratch& work, DissipationTally& local, double& elastic,
-                                                                    std::size_t& contacts, std::size_t& overflow, std::size_t& dropped) {
+                                                                    WallScratch& work, WallLoopSums& sums) {
   constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
   std::vector<WallContactGeometry>& geometry = work.geometry;
   MeshContactScratch& scratch = work.scratch;
@@ -255,8 +254,8 @@ template <class Law>
     // runs stay reproducible) and the shallow rest left out and counted; a left-out contact deeper
     // than 5 % of the radius means a degenerate mesh or a ball gone into it, and stops the run.
     std::stable_sort(geometry.begin(), geometry.end(), [](const WallContactGeometry& a, const WallContactGeometry& b) { return a.distance < b.distance; });
-    if (p.radius[i] - geometry[K].distance > 0.05 * p.radius[i]) ++overflow;
-    dropped += geometry.size() - K;
+    if (p.radius[i] - geometry[K].distance > 0.05 * p.radius[i]) ++sums.overflow;
+    sums.dropped += geometry.size() - K;
   }
   const std::size_t new_count = std::min(geometry.size(), K);
   std::uint32_t used = 0;  // old slots already matched
@@ -297,18 +296,38 @@ template <class Law>
                              p.mass[i],
                              p.radius[i],
                              &coefficients_.ball_wall[static_cast<std::size_t>(p.material[i])]};
-    const ContactOutput out = Law::evaluate(input, histories[g], options_, dt, local);
+    const ContactOutput out = Law::evaluate(input, histories[g], options_, dt, sums.dissipation);
     p.force[i] += out.force;
     p.torque[i] += lever.cross(out.force) + out.moment;
     records[g] = {contact.normal, out.normal_force, contact.wall, contact.point};
-    if (measure_energy) elastic += Law::stored_energy(input, histories[g]);
+    if (measure_energy) sums.elastic += Law::stored_energy(input, histories[g]);
   }
   for (std::size_t g = 0; g < new_count; ++g) {
     walls_.records[i * K + g] = records[g];
     wall_history_[i * K + g] = histories[g];
   }
   walls_.count[i] = static_cast<std::uint8_t>(new_count);
-  contacts += new_count;
+  sums.contacts += new_count;
+}
+
+// The wall records and histories of the few balls near walls are scattered in memory: the loops
+// fetch those of a ball a few places ahead while they work on the current one.
+template <class Law>
+void ComposedContactModel<Law>::prefetch_wall_slots(std::size_t i) const {
+  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+  __builtin_prefetch(&walls_.records[i * K]);
+  __builtin_prefetch(&wall_history_[i * K]);
+}
+
+// Ball i's wall contacts, unless it has neither wall candidates nor wall contacts to keep, or sleeps
+// (a sleeper's wall contacts stay as they are): the one per-ball body of both ball-wall loops.
+template <class Law>
+void ComposedContactModel<Law>::ball_wall_if_any(std::size_t i, Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
+                                                 double dt, bool measure_energy, const std::uint8_t* asleep, WallScratch& work,
+                                                 WallLoopSums& sums) {
+  if (search.wall_candidates(i).empty() && walls_.count[i] == 0) return;
+  if (asleep != nullptr && asleep[i]) return;
+  ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, sums);
 }
 
 // Ball-wall contacts on one thread when there are no buffered ball-ball forces to add: only the
@@ -317,21 +336,13 @@ template <class Law>
 void ComposedContactModel<Law>::ball_wall_of_reachable(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                                                        double dt, bool measure_energy, const std::uint8_t* asleep,
                                                        WallLoopSums& sums) {
-  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
   thread_local WallScratch work;  // kept from step to step: no allocation once warm
   const std::int32_t* reachable = walls_.reachable.data();
   const std::size_t count = walls_.reachable.size();
   for (std::size_t k = 0; k < count; ++k) {
-    constexpr std::size_t ahead = 8;  // the records and histories of a ball a few places ahead, fetched now
-    if (k + ahead < count) {
-      __builtin_prefetch(&walls_.records[static_cast<std::size_t>(reachable[k + ahead]) * K]);
-      __builtin_prefetch(&wall_history_[static_cast<std::size_t>(reachable[k + ahead]) * K]);
-    }
-    const auto i = static_cast<std::size_t>(reachable[k]);
-    if (search.wall_candidates(i).empty() && walls_.count[i] == 0) continue;
-    if (asleep != nullptr && asleep[i]) continue;  // a sleeper's wall contacts stay as they are
-    ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, sums.dissipation, sums.elastic, sums.contacts, sums.overflow,
-                       sums.dropped);
+    constexpr std::size_t ahead = 8;
+    if (k + ahead < count) prefetch_wall_slots(static_cast<std::size_t>(reachable[k + ahead]));
+    ball_wall_if_any(static_cast<std::size_t>(reachable[k]), p, search, walls, dt, measure_energy, asleep, work, sums);
   }
 }
 
@@ -341,14 +352,13 @@ template <class Law>
 void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                                                     double dt, bool measure_energy, const std::uint8_t* asleep, int threads,
                                                     WallLoopSums& sums) {
-  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
   const std::size_t n = p.size();
   double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
   std::size_t contacts = 0, overflow = 0, dropped = 0;
 #pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow, dropped) num_threads(threads)
   {
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
-    DissipationTally local;
+    WallLoopSums local;
     const auto buffered = static_cast<std::size_t>(buffered_threads_);
     // Contiguous blocks, close to the half-steps' and the effects' equal blocks, so that each
     // thread mostly works on the balls whose columns are in its own core's cache, but of equal
@@ -371,21 +381,18 @@ void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const Neighbou
         f.setZero();
         m.setZero();
       }
-      // The wall records and histories of the few balls near walls are scattered in memory:
-      // fetch those of a ball a few places ahead while this one is worked on.
       constexpr std::size_t ahead = 8;
-      if (i + ahead < n && (!search.wall_candidates(i + ahead).empty() || walls_.count[i + ahead] != 0)) {
-        __builtin_prefetch(&walls_.records[(i + ahead) * K]);
-        __builtin_prefetch(&wall_history_[(i + ahead) * K]);
-      }
-      if (search.wall_candidates(i).empty() && walls_.count[i] == 0) continue;
-      if (asleep != nullptr && asleep[i]) continue;  // a sleeper's wall contacts stay as they are
-      ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, local, elastic, contacts, overflow, dropped);
+      if (i + ahead < n && (!search.wall_candidates(i + ahead).empty() || walls_.count[i + ahead] != 0)) prefetch_wall_slots(i + ahead);
+      ball_wall_if_any(i, p, search, walls, dt, measure_energy, asleep, work, local);
     }
-    normal_damping += local.normal_damping;
-    shear_damping += local.shear_damping;
-    slip += local.slip;
-    rolling_slip += local.rolling_slip;
+    normal_damping += local.dissipation.normal_damping;
+    shear_damping += local.dissipation.shear_damping;
+    slip += local.dissipation.slip;
+    rolling_slip += local.dissipation.rolling_slip;
+    elastic += local.elastic;
+    contacts += local.contacts;
+    overflow += local.overflow;
+    dropped += local.dropped;
   }
   sums.dissipation = {normal_damping, shear_damping, slip, rolling_slip};
   sums.elastic = elastic;

@@ -399,15 +399,15 @@ void Simulation::rebuild() {
   search_.rebuild(particles_, walls_, sleep_ ? sleep_->asleep() : nullptr);
   contacts_->on_rebuild(particles_, search_);
   if (sleep_) sleep_->on_rebuild(search_, contacts_->pair_touching());
-  find_balls_near_domain_faces();
+  note_whether_balls_near_domain_faces();
   rebuild_requested_ = false;
 }
 
-// Whether a ball lies within half the skin of a face of the domain (with a margin for rounding):
+// Sets domain_near_: whether a ball lies within half the skin of a face of the domain (with a margin for rounding):
 // until the next rebuild, every ball stays within half the skin of where it is now (a ball moving
 // farther makes the step rebuild, and the rebuild removes the balls outside), so otherwise none
 // can leave the domain before then, and the half-steps need not bound the positions.
-void Simulation::find_balls_near_domain_faces() {
+void Simulation::note_whether_balls_near_domain_faces() {
   domain_near_ = false;
   if (!settings_.domain) return;
   const Box& domain = *settings_.domain;

@@ -118,7 +118,7 @@ class Simulation {
   ActiveBalls active_balls() const;
   void remove_walls_due();
   void run_after_step_effects();
-  void find_balls_near_domain_faces();
+  void note_whether_balls_near_domain_faces();
   [[noreturn]] void report_non_finite() const;
 
   Particles particles_;
