@@ -1,6 +1,6 @@
 // The contact model for one composed law: histories of ball-ball contacts
 // parallel to the neighbour pair list (remapped by ball ids at each rebuild),
-// up to six wall contacts per ball matched from step to step by their
+// up to twelve wall contacts per ball matched from step to step by their
 // normal, and the two force loops. Included only by contact_registry.cpp,
 // where each registered law is instantiated.
 #pragma once
@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -105,7 +106,7 @@ class ComposedContactModel final : public ContactModel {
     lower_first_.swap(lower_first);
     keys_.swap(keys);
     ensure_wall_storage(particles.size());
-    list_reachable_balls(particles.size(), search);
+    lay_out_wall_slots(particles.size(), search);
     if (exclusion_) map_exclusions();
   }
 
@@ -116,19 +117,24 @@ class ComposedContactModel final : public ContactModel {
   }
   bool excludes_pairs() const override { return exclusion_ != nullptr; }
 
+  // The wall contacts follow their balls, each ball keeping slots for its contacts only, until
+  // the rebuild that follows every permutation lays the slots out from the new candidates.
   void on_permute(const std::vector<std::int32_t>& kept) override {
-    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
     WallContactTable table;
-    std::vector<History> history(kept.size() * K);
-    table.count.resize(kept.size());
-    table.records.resize(kept.size() * K);
+    std::vector<History> history;
+    table.count.resize(kept.size(), 0);
+    table.first_slot.resize(kept.size() + 1, 0);
     for (std::size_t i = 0; i < kept.size(); ++i) {
       const auto old = static_cast<std::size_t>(kept[i]);
+      table.first_slot[i] = static_cast<std::int32_t>(table.records.size());
       if (old >= walls_.count.size()) continue;
-      table.count[i] = walls_.count[old];
-      std::copy_n(walls_.records.begin() + static_cast<std::ptrdiff_t>(old * K), K, table.records.begin() + static_cast<std::ptrdiff_t>(i * K));
-      std::copy_n(wall_history_.begin() + static_cast<std::ptrdiff_t>(old * K), K, history.begin() + static_cast<std::ptrdiff_t>(i * K));
+      const std::size_t count = walls_.count[old];
+      const auto from = static_cast<std::ptrdiff_t>(walls_.first_slot[old]);
+      table.count[i] = static_cast<std::uint8_t>(count);
+      table.records.insert(table.records.end(), walls_.records.begin() + from, walls_.records.begin() + from + static_cast<std::ptrdiff_t>(count));
+      history.insert(history.end(), wall_history_.begin() + from, wall_history_.begin() + from + static_cast<std::ptrdiff_t>(count));
     }
+    table.first_slot[kept.size()] = static_cast<std::int32_t>(table.records.size());
     walls_ = std::move(table);
     wall_history_.swap(history);
   }
@@ -136,7 +142,7 @@ class ComposedContactModel final : public ContactModel {
   void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t awake_count) override {
     ensure_wall_storage(particles.size());
-    if (!walls_.reachable_listed) list_reachable_balls(particles.size(), search);  // after a restore
+    if (!walls_.reachable_listed) lay_out_wall_slots(particles.size(), search);  // after a restore
     if (exclusion_ && (exclusion_->version() != exclusion_version_ || entry_of_pair_.size() != keys_.size())) map_exclusions();
     compute_ball_ball(particles, search, dt, measure_energy, tally);
     const bool skip_sleepers = asleep != nullptr && !measure_energy;
@@ -148,13 +154,13 @@ class ComposedContactModel final : public ContactModel {
   const WallContactTable& wall_contacts() const override { return walls_; }
 
   void forget_wall(std::int32_t wall) override {
-    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
     for (std::size_t i = 0; i < walls_.count.size(); ++i) {
+      const auto first = static_cast<std::size_t>(walls_.first_slot[i]);
       std::size_t kept = 0;
-      for (std::size_t s = 0; s < walls_.count[i]; ++s) {
-        if (walls_.records[i * K + s].wall == wall) continue;
-        walls_.records[i * K + kept] = walls_.records[i * K + s];
-        wall_history_[i * K + kept] = wall_history_[i * K + s];
+      for (std::size_t s = first; s < first + walls_.count[i]; ++s) {
+        if (walls_.records[s].wall == wall) continue;
+        walls_.records[first + kept] = walls_.records[s];
+        wall_history_[first + kept] = wall_history_[s];
         ++kept;
       }
       walls_.count[i] = static_cast<std::uint8_t>(kept);
@@ -181,6 +187,7 @@ class ComposedContactModel final : public ContactModel {
     archive.put("contacts/pair_lower_first", lower_first_);
     archive.put("contacts/pair_keys", keys_);
     archive.put("contacts/wall_count", walls_.count);
+    archive.put("contacts/wall_first_slot", walls_.first_slot);
     archive.put("contacts/wall_records", walls_.records);
     archive.put("contacts/wall_history", wall_history_);
   }
@@ -190,27 +197,60 @@ class ComposedContactModel final : public ContactModel {
     lower_first_ = archive.get<std::uint8_t>("contacts/pair_lower_first");
     keys_ = archive.get<PairKey>("contacts/pair_keys");
     walls_.count = archive.get<std::uint8_t>("contacts/wall_count");
+    walls_.first_slot = archive.get<std::int32_t>("contacts/wall_first_slot");
     walls_.records = archive.get<WallContactRecord>("contacts/wall_records");
     wall_history_ = archive.get<History>("contacts/wall_history");
+    if (walls_.first_slot.size() != walls_.count.size() + 1 ||
+        (!walls_.first_slot.empty() && static_cast<std::size_t>(walls_.first_slot.back()) != walls_.records.size()) ||
+        wall_history_.size() != walls_.records.size())
+      throw std::runtime_error("checkpoint's wall-contact table is inconsistent (written by another version?)");
     walls_.reachable_listed = false;  // listed from the restored candidates and contacts at the next compute
     buffered_threads_ = 1;
   }
 
  private:
+  // A new ball count (the first rebuild): no contacts and no slots yet.
   void ensure_wall_storage(std::size_t n) {
-    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
-    if (walls_.count.size() == n) return;
-    walls_.count.resize(n, 0);
-    walls_.records.resize(n * K);
-    wall_history_.resize(n * K);
+    if (walls_.count.size() == n && walls_.first_slot.size() == n + 1) return;
+    walls_.count.assign(n, 0);
+    walls_.first_slot.assign(n + 1, 0);
+    walls_.records.clear();
+    wall_history_.clear();
   }
 
-  // WallContactTable::reachable from the search's wall candidates and the current wall contacts.
-  void list_reachable_balls(std::size_t n, const NeighbourSearch& search) {
-    walls_.reachable.clear();
+  // The slots of WallContactTable laid out from the search's wall candidates and the current wall
+  // contacts (which keep their slots and order), and WallContactTable::reachable listed: the balls
+  // with slots. Filled into the spare columns of the last layout, then swapped.
+  void lay_out_wall_slots(std::size_t n, const NeighbourSearch& search) {
+    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
     const bool listed = search.wall_candidate_offsets().size() == n + 1;  // candidates listed (a search with walls)
-    for (std::size_t i = 0; i < n; ++i)
-      if ((listed && !search.wall_candidates(i).empty()) || walls_.count[i] != 0) walls_.reachable.push_back(static_cast<std::int32_t>(i));
+    std::vector<std::int32_t>& first_slot = spare_wall_first_slot_;
+    first_slot.resize(n + 1);
+    walls_.reachable.clear();
+    std::size_t slots = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      first_slot[i] = static_cast<std::int32_t>(slots);
+      const std::size_t candidates = listed ? search.wall_candidates(i).size() : 0;
+      const std::size_t capacity = std::min(K, std::max(candidates, static_cast<std::size_t>(walls_.count[i])));
+      if (capacity > 0) walls_.reachable.push_back(static_cast<std::int32_t>(i));
+      slots += capacity;
+    }
+    if (slots > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
+      throw std::length_error("wall-contact table: more than 2^31 slots");
+    first_slot[n] = static_cast<std::int32_t>(slots);
+    std::vector<WallContactRecord>& records = spare_wall_records_;
+    std::vector<History>& history = spare_wall_history_;
+    records.resize(slots);
+    history.resize(slots);
+    for (const std::int32_t ball : walls_.reachable) {
+      const auto i = static_cast<std::size_t>(ball);
+      const auto from = static_cast<std::ptrdiff_t>(walls_.first_slot[i]), to = static_cast<std::ptrdiff_t>(first_slot[i]);
+      std::copy_n(walls_.records.begin() + from, walls_.count[i], records.begin() + to);
+      std::copy_n(wall_history_.begin() + from, walls_.count[i], history.begin() + to);
+    }
+    walls_.first_slot.swap(first_slot);
+    walls_.records.swap(records);
+    wall_history_.swap(history);
     walls_.reachable_listed = true;
   }
 
@@ -278,7 +318,10 @@ class ComposedContactModel final : public ContactModel {
   std::vector<std::int32_t> remap_offsets_, remap_cursor_;                  // on_rebuild's grouping, kept to reuse the memory
   std::vector<std::pair<std::int64_t, std::size_t>> remap_entries_;         // (higher id, old pair index)
   WallContactTable walls_;
-  std::vector<History> wall_history_;
+  std::vector<History> wall_history_;  // parallel to walls_.records
+  std::vector<std::int32_t> spare_wall_first_slot_;  // lay_out_wall_slots' new columns, swapped with the three above
+  std::vector<WallContactRecord> spare_wall_records_;
+  std::vector<History> spare_wall_history_;
   std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;
   std::vector<std::int32_t> touching_list_;   // compute_ball_ball's touching pairs, per thread segment; kept: no allocation once grown
   std::vector<std::size_t> touching_counts_;  // touching pairs in each thread's segment

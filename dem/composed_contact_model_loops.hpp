@@ -247,6 +247,7 @@ template <class Law>
   std::array<WallContactRecord, K>& records = work.records;
   std::array<History, K>& histories = work.histories;
   const std::size_t old_count = walls_.count[i];
+  const auto first = static_cast<std::size_t>(walls_.first_slot[i]);  // the ball's slots: first, first + 1, ...
   wall_contacts_of_ball(i, p, search, walls, geometry, scratch);
   if (geometry.size() > K) {
     // More patches than a ball has slots (12): a ball resting in a concave fan of a TIN touches
@@ -258,6 +259,8 @@ template <class Law>
     sums.dropped += geometry.size() - K;
   }
   const std::size_t new_count = std::min(geometry.size(), K);
+  // At most one contact per candidate, and the ball has a slot per candidate (up to K).
+  if (new_count > walls_.slots_of(i)) throw std::logic_error("wall-contact table: a ball has more contacts than slots");
   std::uint32_t used = 0;  // old slots already matched
   for (std::size_t g = 0; g < new_count; ++g) {
     WallContactGeometry& contact = geometry[g];
@@ -266,7 +269,7 @@ template <class Law>
     int match = -1;
     double best = 0.5;
     for (std::size_t s = 0; s < old_count; ++s) {
-      const WallContactRecord& old = walls_.records[i * K + s];
+      const WallContactRecord& old = walls_.records[first + s];
       if (old.wall != contact.wall || (used >> s) & 1u) continue;
       double alignment = old.normal.dot(contact.normal);
       // A mesh normal turned over is the same patch only if the centre went behind the old contact's
@@ -280,9 +283,9 @@ template <class Law>
     histories[g] = History{};
     if (match >= 0) {
       used |= 1u << match;
-      histories[g] = wall_history_[i * K + static_cast<std::size_t>(match)];
+      histories[g] = wall_history_[first + static_cast<std::size_t>(match)];
       // A ball is pushed back to the side it came from: never through a mesh.
-      if (is_mesh && walls_.records[i * K + static_cast<std::size_t>(match)].normal.dot(contact.normal) < 0.0) {
+      if (is_mesh && walls_.records[first + static_cast<std::size_t>(match)].normal.dot(contact.normal) < 0.0) {
         contact.normal = -contact.normal;
         contact.distance = -contact.distance;
       }
@@ -303,29 +306,30 @@ template <class Law>
     if (measure_energy) sums.elastic += Law::stored_energy(input, histories[g]);
   }
   for (std::size_t g = 0; g < new_count; ++g) {
-    walls_.records[i * K + g] = records[g];
-    wall_history_[i * K + g] = histories[g];
+    walls_.records[first + g] = records[g];
+    wall_history_[first + g] = histories[g];
   }
   walls_.count[i] = static_cast<std::uint8_t>(new_count);
   sums.contacts += new_count;
 }
 
-// The wall records and histories of the few balls near walls are scattered in memory: the loops
-// fetch those of a ball a few places ahead while they work on the current one.
+// The loops fetch the wall records and histories of a ball a few places ahead while they work on
+// the current one (they lie together, but the hardware does not know which balls come next).
 template <class Law>
 void ComposedContactModel<Law>::prefetch_wall_slots(std::size_t i) const {
-  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
-  __builtin_prefetch(&walls_.records[i * K]);
-  __builtin_prefetch(&wall_history_[i * K]);
+  const auto first = static_cast<std::size_t>(walls_.first_slot[i]);
+  __builtin_prefetch(walls_.records.data() + first);
+  __builtin_prefetch(wall_history_.data() + first);
 }
 
-// Ball i's wall contacts, unless it has neither wall candidates nor wall contacts to keep, or sleeps
-// (a sleeper's wall contacts stay as they are): the one per-ball body of both ball-wall loops.
+// Ball i's wall contacts, unless it has no slots (neither wall candidates nor wall contacts to
+// keep), or sleeps (a sleeper's wall contacts stay as they are): the one per-ball body of both
+// ball-wall loops.
 template <class Law>
 void ComposedContactModel<Law>::ball_wall_if_any(std::size_t i, Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                                                  double dt, bool measure_energy, const std::uint8_t* asleep, WallScratch& work,
                                                  WallLoopSums& sums) {
-  if (search.wall_candidates(i).empty() && walls_.count[i] == 0) return;
+  if (walls_.slots_of(i) == 0) return;
   if (asleep != nullptr && asleep[i]) return;
   ball_wall_contacts(i, p, search, walls, dt, measure_energy, work, sums);
 }
@@ -382,7 +386,7 @@ void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const Neighbou
         m.setZero();
       }
       constexpr std::size_t ahead = 8;
-      if (i + ahead < n && (!search.wall_candidates(i + ahead).empty() || walls_.count[i + ahead] != 0)) prefetch_wall_slots(i + ahead);
+      if (i + ahead < n && walls_.slots_of(i + ahead) != 0) prefetch_wall_slots(i + ahead);
       ball_wall_if_any(i, p, search, walls, dt, measure_energy, asleep, work, local);
     }
     normal_damping += local.dissipation.normal_damping;

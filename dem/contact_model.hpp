@@ -14,6 +14,7 @@
 
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -31,13 +32,26 @@ struct WallContactRecord {
 
 struct WallContactTable {
   static constexpr int capacity = 12;  // a ball in a concave fan of a coarse TIN touches every face of it (7 seen in the demo at 10 m tolerance)
-  std::vector<std::uint8_t> count;            // per ball
-  std::vector<WallContactRecord> records;     // ball * capacity + slot
+  // Ball i's slots are records[first_slot[i], first_slot[i + 1]), its contacts now the first
+  // count[i] of them. Laid out anew from the search's wall candidates at every neighbour rebuild:
+  // a ball gets one slot per wall candidate (a candidate triangle or plane gives at most one
+  // contact), at most `capacity`, and at least its current contacts, so a ball far from every wall
+  // holds none and the slots of the balls near one lie together (a fixed `capacity` slots a ball
+  // made this table most of a large run's memory, 1 kB a ball).
+  std::vector<std::uint8_t> count;         // per ball
+  std::vector<std::int32_t> first_slot;    // per ball, and one past the last ball's slots: n + 1 entries
+  std::vector<WallContactRecord> records;  // slots
   // The balls that can touch a wall before the next neighbour rebuild, ascending: those with wall
   // candidates or wall contacts at the last rebuild (a ball gains wall contacts only from its
-  // candidates, and walls do not move). The loops over wall contacts visit these, not every ball.
+  // candidates, and walls do not move), which are the balls with slots. The loops over wall contacts
+  // visit these, not every ball.
   std::vector<std::int32_t> reachable;
-  bool reachable_listed = false;  // `reachable` is current (false after a permutation or a restore, until the next compute)
+  bool reachable_listed = false;  // `reachable` and the slots are current (false after a permutation or a restore, until the next compute)
+
+  std::span<const WallContactRecord> contacts_of(std::size_t ball) const {
+    return {records.data() + first_slot[ball], count[ball]};
+  }
+  std::size_t slots_of(std::size_t ball) const { return static_cast<std::size_t>(first_slot[ball + 1] - first_slot[ball]); }
 };
 
 // Ball pairs whose whole interaction something else carries (intact contact

@@ -151,19 +151,16 @@ class RollingResistanceBySag final : public Effect {
   // more than all of it). Returns the rotational energy taken, J.
   double slow_spins(Particles& p, const WallContactTable& table, const ActiveBalls& visited, std::size_t begin, std::size_t end,
                     double dt) const {
-    constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
     const double* __restrict loss_per_force = spin_loss_per_force_.data();
     double dissipated = 0.0;
     for (std::size_t k = begin; k < end; ++k) {
-      // The records of the few balls on a wall are scattered (a table of 12 slots per ball): fetch
-      // those of a ball a few places ahead while this one is worked on.
+      // Fetch the records of a ball a few places ahead while this one is worked on.
       constexpr std::size_t ahead = 8;
-      if (k + ahead < end && table.count[visited[k + ahead]] != 0) __builtin_prefetch(&table.records[visited[k + ahead] * K]);
+      if (k + ahead < end && table.count[visited[k + ahead]] != 0) __builtin_prefetch(table.records.data() + table.first_slot[visited[k + ahead]]);
       const std::size_t i = visited[k];
       if (table.count[i] == 0) continue;
       const double before = p.spin[i].squaredNorm();
-      for (std::size_t s = 0; s < table.count[i]; ++s) {
-        const WallContactRecord& contact = table.records[i * K + s];
+      for (const WallContactRecord& contact : table.contacts_of(i)) {
         if (contact.normal_force <= 0.0) continue;
         const double decrement = contact.normal_force * loss_per_force[i] * dt;
         const Vector3 rolling = p.spin[i] - p.spin[i].dot(contact.normal) * contact.normal;

@@ -219,22 +219,35 @@ void list_wall_candidates(const Vector3& p, double reach, const std::vector<Wall
 
 void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const std::vector<Wall>& walls) {
   const std::size_t n = particles.size();
-  std::vector<std::uint8_t> active(walls.size());
-  for (std::size_t w = 0; w < walls.size(); ++w) active[w] = walls[w].active ? 1 : 0;
-  const bool list_all =
-      wall_reference_.size() != n || wall_offsets_.size() != n + 1 || active != wall_active_ || wall_skin_ != skin_;
+  bool walls_changed = wall_active_.size() != walls.size();
+  wall_active_.resize(walls.size());
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const std::uint8_t active = walls[w].active ? 1 : 0;
+    walls_changed = walls_changed || wall_active_[w] != active;
+    wall_active_[w] = active;
+  }
+  const bool list_all = wall_reference_.size() != n || wall_offsets_.size() != n + 1 || walls_changed || wall_skin_ != skin_;
   if (list_all) wall_reference_.assign(n, Vector3::Zero());
-  wall_active_ = std::move(active);
   wall_skin_ = skin_;
   const double limit_squared = 0.25 * skin_ * skin_;
   const int threads = thread_count_for(std::max(n, wall_candidates_.size()));
-  std::vector<std::vector<WallCandidate>> per_thread(static_cast<std::size_t>(threads));
-  std::vector<std::int32_t> counts(n + 1, 0);
+  // Each thread's candidates and triangle scratch, and the offsets, in members kept from the last
+  // rebuild: no allocation once they have grown.
+  std::vector<WallListingScratch>& per_thread = thread_wall_listings_;
+  if (per_thread.size() < static_cast<std::size_t>(threads)) per_thread.resize(static_cast<std::size_t>(threads));
+  for (WallListingScratch& scratch : per_thread) scratch.candidates.clear();  // a team smaller than asked for leaves none stale
+  std::vector<std::int32_t>& counts = spare_wall_offsets_;
+  counts.assign(n + 1, 0);
   std::size_t listed = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : listed)
   {
-    std::vector<WallCandidate> out;  // the thread's own vector, moved to per_thread at the end (no false sharing, as above)
+    // The thread's vectors swapped onto its own stack while it fills them: their headers side by
+    // side in per_thread would share a cache line between the threads (as above).
+    WallListingScratch& mine = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+    std::vector<WallCandidate> out;
     std::vector<std::int32_t> triangles;
+    out.swap(mine.candidates);
+    triangles.swap(mine.triangles);
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       const Vector3& p = particles.position[i];
@@ -249,14 +262,18 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
       }
       counts[i + 1] = static_cast<std::int32_t>(out.size() - before);
     }
-    per_thread[static_cast<std::size_t>(omp_get_thread_num())] = std::move(out);
+    mine.candidates.swap(out);
+    mine.triangles.swap(triangles);
   }
   wall_listings_ = listed;
   for (std::size_t i = 0; i < n; ++i) counts[i + 1] += counts[i];
-  wall_offsets_ = std::move(counts);
+  wall_offsets_.swap(counts);
   wall_candidates_.clear();
   wall_candidates_.reserve(static_cast<std::size_t>(wall_offsets_[n]));
-  for (const auto& chunk : per_thread) wall_candidates_.insert(wall_candidates_.end(), chunk.begin(), chunk.end());
+  for (int t = 0; t < threads; ++t) {
+    const std::vector<WallCandidate>& chunk = per_thread[static_cast<std::size_t>(t)].candidates;
+    wall_candidates_.insert(wall_candidates_.end(), chunk.begin(), chunk.end());
+  }
 }
 
 void NeighbourSearch::on_permute(const std::vector<std::int32_t>& kept) {

@@ -85,6 +85,12 @@ class NeighbourSearch {
   std::vector<std::uint8_t> wall_active_;    // the walls' active flags then (a change lists every ball again)
   double wall_skin_ = 0.0;                   // m, the skin they were listed with (a change lists every ball again)
   std::size_t wall_listings_ = 0;
+  struct WallListingScratch {  // one thread's part of rebuild_wall_candidates
+    std::vector<WallCandidate> candidates;
+    std::vector<std::int32_t> triangles;
+  };
+  std::vector<WallListingScratch> thread_wall_listings_;  // kept between rebuilds: no allocation once grown
+  std::vector<std::int32_t> spare_wall_offsets_;          // the new offsets, swapped with wall_offsets_
   std::vector<std::int32_t> cell_start_, cell_balls_, cell_cursor_;  // rebuild_pairs' cells (kept: no allocation once grown)
   std::vector<std::size_t> ball_cell_;                                // each ball's cell, in rebuild_pairs
   std::vector<std::array<double, 4>> cell_sorted_;              // x, y, z, radius of the balls in cell order

@@ -46,7 +46,8 @@ class AccelerationAndBodyForce final : public Effect {
 // A loose heap of balls dropped into a box with a triangulated floor: ball-ball and ball-wall
 // contacts, damping, rolling resistance; optionally with sleeping balls (the listed half-steps).
 // Dense: columns of balls 0.88-0.94 m wide 1 m apart, every neighbour within reach from the start.
-Simulation heap(std::size_t balls, std::unique_ptr<Effect> gravity_effect, int threads, bool sleeping, bool dense = false) {
+Simulation heap(std::size_t balls, std::unique_ptr<Effect> gravity_effect, int threads, bool sleeping, bool dense = false,
+                std::uint32_t sort_interval = 0) {
   std::mt19937 random(5);
   std::uniform_real_distribution<double> radius(dense ? 0.44 : 0.3, dense ? 0.47 : 0.5), jitter(dense ? -0.02 : -0.1, dense ? 0.02 : 0.1);
   const double spacing = dense ? 1.0 : 1.05;
@@ -64,6 +65,7 @@ Simulation heap(std::size_t balls, std::unique_ptr<Effect> gravity_effect, int t
   SimulationSettings settings;
   settings.threads = threads;
   settings.skin = 0.2;
+  settings.sort_interval = sort_interval;
   if (sleeping) settings.sleep = SleepSettings{0.2, 0.05, 0.3};
   ContactSetup setup = linear_setup(1e7);
   setup.viscous_damping = true;
@@ -213,6 +215,48 @@ TEST_CASE("the wall-contact loops visit the balls that can reach a wall: every b
   }
   CHECK(sim.last_step_tally().ball_wall_contacts > 50);
   CHECK(largest_reach < sim.particles().size() / 2);  // the upper layers reach no wall: the loops skip them
+}
+
+TEST_CASE("the wall-contact table gives a ball a slot per wall candidate and none far from the walls", "[fast][effects]") {
+  ThreadCountGuard guard;
+  constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
+  // Sorted at every rebuild as well: the slots follow their balls through the permutations.
+  for (const std::uint32_t sort_interval : {0u, 1u}) {
+    Simulation sim = heap(1000, gravity(), 2, false, false, sort_interval);
+    std::size_t most_slots = 0, most_contacts = 0;
+    for (int block = 0; block < 20; ++block) {
+      sim.run_steps(25);
+      const WallContactTable& table = sim.contact_model().wall_contacts();
+      const NeighbourSearch& search = sim.neighbour_search();
+      const std::size_t n = sim.particles().size();
+      INFO("sort interval " << sort_interval << ", after " << sim.step_count() << " steps");
+      REQUIRE(table.count.size() == n);
+      REQUIRE(table.first_slot.size() == n + 1);
+      REQUIRE(static_cast<std::size_t>(table.first_slot.back()) == table.records.size());
+      REQUIRE(std::is_sorted(table.first_slot.begin(), table.first_slot.end()));
+      std::size_t contacts = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t candidates = search.wall_candidates(i).size(), slots = table.slots_of(i);
+        INFO("ball " << i << ": " << candidates << " candidates, " << slots << " slots, " << int{table.count[i]} << " contacts");
+        REQUIRE(table.count[i] <= slots);
+        REQUIRE(slots <= K);
+        REQUIRE(slots >= std::min(K, candidates));  // one contact per candidate at most: room for all
+        REQUIRE((slots > 0) == std::binary_search(table.reachable.begin(), table.reachable.end(), static_cast<std::int32_t>(i)));
+        for (const WallContactRecord& contact : table.contacts_of(i)) {
+          REQUIRE(contact.wall >= 0);
+          REQUIRE(static_cast<std::size_t>(contact.wall) < sim.walls().size());
+          REQUIRE(std::abs(contact.normal.norm() - 1.0) < 1e-12);
+        }
+        contacts += table.count[i];
+      }
+      CHECK(contacts == sim.last_step_tally().ball_wall_contacts);
+      most_slots = std::max(most_slots, table.records.size());
+      most_contacts = std::max(most_contacts, contacts);
+    }
+    CHECK(most_contacts > 50);
+    // The upper layers reach no wall and hold no slots: far less than capacity slots a ball.
+    CHECK(most_slots * 4 < sim.particles().size() * K);
+  }
 }
 
 TEST_CASE("an effect with a uniform acceleration and a body-force hook is refused, not half run", "[fast][effects]") {

@@ -130,7 +130,7 @@ inline ImpactProbe ball_plane_probe(const Vector3& normal) {
   p.approach = [normal](const Simulation& s) { return -s.particles().velocity[0].dot(normal); };
   p.force = [](const Simulation& s) {
     const auto& table = s.contact_model().wall_contacts();
-    return table.count[0] > 0 ? table.records[0].normal_force : 0.0;
+    return table.count[0] > 0 ? table.contacts_of(0)[0].normal_force : 0.0;
   };
   return p;
 }
