@@ -119,10 +119,10 @@ void BondEffect::on_permute(const std::vector<std::int32_t>& kept) {
   std::size_t out = 0;
   for (std::size_t k = 0; k < id_a_.size(); ++k) {
     const std::int32_t a = new_index[static_cast<std::size_t>(index_a_[k])], b = new_index[static_cast<std::size_t>(index_b_[k])];
-    if (a < 0 || b < 0) {
+    if (a < 0 || b < 0) {  // its energy leaves with its balls: booked by the Simulation as removed
       if (intact_[k]) {
-        dissipated_ += bond_energy(k);
         --intact_count_;
+        ++removed_with_balls_;
       }
       continue;
     }
@@ -217,6 +217,7 @@ void BondEffect::save_state(StateArchive& archive, const std::string& prefix) co
   archive.put(prefix + "intact_series", intact_series_);
   archive.put_value(prefix + "intact_count", static_cast<std::uint64_t>(intact_count_));
   archive.put_value(prefix + "initial_count", static_cast<std::uint64_t>(initial_count_));
+  archive.put_value(prefix + "removed_with_balls", static_cast<std::uint64_t>(removed_with_balls_));
   archive.put_value(prefix + "dissipated", dissipated_);
   archive.put_value(prefix + "created", static_cast<std::uint8_t>(created_));
 }
@@ -239,6 +240,7 @@ void BondEffect::restore_state(const StateArchive& archive, const std::string& p
   intact_series_ = archive.get<IntactCount>(prefix + "intact_series");
   intact_count_ = archive.get_value<std::uint64_t>(prefix + "intact_count");
   initial_count_ = archive.get_value<std::uint64_t>(prefix + "initial_count");
+  removed_with_balls_ = archive.get_value<std::uint64_t>(prefix + "removed_with_balls");
   dissipated_ = archive.get_value<double>(prefix + "dissipated");
   created_ = archive.get_value<std::uint8_t>(prefix + "created") != 0;
   rebuild_lookup();

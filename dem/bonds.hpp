@@ -36,6 +36,9 @@
 // compression, all but the normal compression, which the contact's spring
 // takes over: exact when the bond's normal stiffness is the contact's), with
 // the half step of work its dropped forces no longer do (see break_bond).
+// An intact bond whose ball is removed (water entry, the domain) is neither
+// broken nor intact any more: it is counted as removed with its balls, and
+// its energy is in the ledger's removed energy, with theirs.
 #pragma once
 
 #include "dem/effects.hpp"
@@ -122,6 +125,8 @@ class BondEffect : public Effect, public PairExclusion {
   std::size_t bond_count() const { return id_a_.size(); }
   std::size_t intact_count() const { return intact_count_; }
   std::size_t initial_count() const { return initial_count_; }
+  // Intact bonds that left with a removed ball: initial = intact + breaks + removed with balls.
+  std::size_t removed_with_balls() const { return removed_with_balls_; }
   bool intact(std::size_t bond) const { return intact_[bond] != 0; }
   std::int64_t ball_a(std::size_t bond) const { return id_a_[bond]; }
   std::int64_t ball_b(std::size_t bond) const { return id_b_[bond]; }
@@ -167,7 +172,7 @@ class BondEffect : public Effect, public PairExclusion {
   std::vector<BondBreak> breaks_;
   std::vector<IntactCount> intact_series_;
   std::vector<BondOutcome> outcomes_;  // scratch of add_pair_forces, one per bond
-  std::size_t intact_count_ = 0, initial_count_ = 0;
+  std::size_t intact_count_ = 0, initial_count_ = 0, removed_with_balls_ = 0;
   std::uint64_t version_ = 0;
   double dissipated_ = 0.0;  // J
   bool created_ = false;

@@ -363,11 +363,13 @@ double mean_radius(const Particles& p) {
   return sum / static_cast<double>(p.size());
 }
 
-double mechanical_energy(const Particles& p, const std::vector<std::unique_ptr<Effect>>& effects) {
+// The energy that leaves with removed balls, taken before and after their removal: kinetic,
+// potential, and what the effects' springs attached to them hold (intact bonds).
+double energy_carried_by_balls(const Particles& p, const std::vector<std::unique_ptr<Effect>>& effects) {
   double energy = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
     energy += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() + 0.5 / p.inverse_inertia[i] * p.spin[i].squaredNorm();
-  for (const auto& effect : effects) energy += effect->potential_energy(p);
+  for (const auto& effect : effects) energy += effect->potential_energy(p) + effect->elastic_energy(p);
   return energy;
 }
 }  // namespace
@@ -389,10 +391,10 @@ void Simulation::rebuild() {
   }
   pending_removals_.clear();
   if (removed_.size() != before) {
-    const double energy_before = mechanical_energy(particles_, effects_);
+    const double energy_before = energy_carried_by_balls(particles_, effects_);
     if (sleep_) sleep_->before_removal(kept, search_, contacts_->pair_touching(), particles_);
     permute_balls(kept);
-    removed_energy_ += energy_before - mechanical_energy(particles_, effects_);
+    removed_energy_ += energy_before - energy_carried_by_balls(particles_, effects_);
   }
   if (settings_.sort_interval > 0 && search_.rebuild_count() % settings_.sort_interval == 0 && particles_.size() > 1)
     permute_balls(spatial_order(particles_, 2.0 * mean_radius(particles_) + search_.skin()));  // cells as the search's

@@ -48,9 +48,10 @@ class BondsContribution final : public RunContribution {
     figures.set("intact_bonds_start", static_cast<std::int64_t>(bonds_.initial_count()));
     figures.set("intact_bonds_end", static_cast<std::int64_t>(bonds_.intact_count()));
     figures.set("bond_breaks", static_cast<std::int64_t>(bonds_.breaks().size()));
-    spdlog::info("bonds ({}): {} made at t = {:.4g} s, {} intact at the end, {} broke", bonds_.settings().law, bonds_.initial_count(),
-                 bonds_.intact_series().empty() ? 0.0 : bonds_.intact_series().front().time, bonds_.intact_count(),
-                 bonds_.breaks().size());
+    figures.set("bonds_removed_with_balls", static_cast<std::int64_t>(bonds_.removed_with_balls()));
+    spdlog::info("bonds ({}): {} made at t = {:.4g} s, {} intact at the end, {} broke, {} left intact with their balls", bonds_.settings().law,
+                 bonds_.initial_count(), bonds_.intact_series().empty() ? 0.0 : bonds_.intact_series().front().time, bonds_.intact_count(),
+                 bonds_.breaks().size(), bonds_.removed_with_balls());
   }
 
  private:

@@ -5,7 +5,8 @@
 // and sigma_c I / R in bending (Potyondy & Cundall 2004, Eqs. 5-7). The
 // break is recorded with its mode, and afterwards the pair is an ordinary
 // contact that holds nothing in tension. A free pair that breaks keeps its
-// energy ledger closed (1e-4): what the bond held is dissipated.
+// energy ledger closed (1e-4): what the bond held is dissipated; a bond that
+// leaves with a removed ball is counted apart and its energy booked as removed.
 #include "test_bonds_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -128,4 +129,45 @@ TEST_CASE("the energy ledger closes across breakage: what the bond held is dissi
     CHECK(e.dissipated.at("bond_breakage") > 0.0);
     CHECK(std::abs(e.total() - initial) < 1e-4 * initial);
   }
+}
+
+TEST_CASE("an intact bond removed with its ball is counted apart from the breaks and its energy booked as removed", "[fast][bonds]") {
+  SerialScope serial;
+  // A free chain of three bonded balls, no damping, the end balls moving apart: the bonds stretch and
+  // hold energy. Ball 2 is then removed (as water entry removes balls): bond 1-2 leaves with it, unbroken.
+  Particles particles;
+  particles.add(ball({0, 0, 0}, radius, {-0.5, 0, 0}));
+  particles.add(ball({2.0 * radius, 0, 0}, radius));
+  particles.add(ball({4.0 * radius, 0, 0}, radius, {0.5, 0, 0}));
+  SimulationSettings settings;
+  settings.safety_factor = 0.02;  // as in the ledger test above: the energy wobbles by ~1e-5
+  Simulation sim(std::move(particles), {}, linear_setup(2e8, 0.0), effect_list(make_bond_effect(contact_bonds(1e8, 1e9, 1e9))),
+                 settings);
+  const BondEffect& bonds = bonds_of(sim);
+  REQUIRE(bonds.bond_count() == 2);
+  const double initial = sim.energy().total();
+  // Until the springs hold a third of the energy (a quarter period of the stretch: about 0.4 ms).
+  for (int s = 0; s < 100000 && bonds.elastic_energy(sim.particles()) < initial / 3.0; ++s) sim.step(true);
+  const double held = bonds.elastic_energy(sim.particles());
+  REQUIRE(held >= initial / 3.0);
+  sim.remove_balls({2}, "test");
+  for (int s = 0; s < 50; ++s) sim.step(true);
+  const EnergyReport e = sim.energy();
+  INFO("held " << held << " J of " << initial << " J; removed " << e.removed << " J, bond_breakage " << e.dissipated.at("bond_breakage")
+               << " J, ledger error " << e.total() - initial << " J");
+  REQUIRE(sim.particles().size() == 2);
+  CHECK(bonds.breaks().empty());
+  CHECK(bonds.bond_count() == 1);
+  CHECK(bonds.intact_count() == 1);
+  CHECK(bonds.removed_with_balls() == 1);
+  CHECK(bonds.initial_count() == bonds.intact_count() + bonds.breaks().size() + bonds.removed_with_balls());
+  CHECK(e.dissipated.at("bond_breakage") == 0.0);
+  // The removal, at the next step's rebuild, books what the bond held then (its stored forces, the
+  // same as `held`) with ball 2's kinetic energy: at least `held` (booked as breakage, as before, the
+  // removed energy would be the ball's kinetic energy alone, about half of it here).
+  CHECK(e.removed >= held);
+  // The ledger closes to the removal's half step: a ball leaves after the first half-step, with its
+  // half-kicked velocity, and its neighbour keeps the first half-kick of the bond's force, about
+  // F v dt / 2 = 0.02 J here (F ~ 1.4e4 N, v ~ 0.5 m/s, dt ~ 7e-6 s).
+  CHECK(std::abs(e.total() - initial) < 0.01 * initial);
 }

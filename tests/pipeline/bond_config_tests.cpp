@@ -3,7 +3,7 @@
 // missing or the other law's given, strengths and stiffnesses out of range,
 // polygons and joint planes malformed); and the shipped bonded example runs
 // end to end, writing bond_breaks.csv, bonds_intact.csv and the summary's
-// intact_bonds_start / intact_bonds_end.
+// intact_bonds_start / intact_bonds_end / bonds_removed_with_balls.
 #include "pipeline/config.hpp"
 #include "pipeline/run.hpp"
 #include "test_support.hpp"
@@ -112,7 +112,8 @@ TEST_CASE("the bonded example runs and writes the bond outputs", "[fast][bonds][
   const auto breaks = read_csv(run_directory / "bond_breaks.csv");
   REQUIRE(!breaks.empty());
   CHECK(breaks[0] == std::vector<std::string>{"time_s", "ball_a", "ball_b", "x_m", "y_m", "z_m", "mode"});
-  CHECK(static_cast<long>(breaks.size()) - 1 == 40 - end);
+  const auto removed = summary.at("bonds_removed_with_balls").get<long>();
+  CHECK(static_cast<long>(breaks.size()) - 1 == 40 - end - removed);
   for (std::size_t k = 1; k < breaks.size(); ++k) CHECK((breaks[k][6] == "tension" || breaks[k][6] == "shear"));
   const auto intact = read_csv(run_directory / "bonds_intact.csv");
   REQUIRE(intact.size() >= 3);
