@@ -101,6 +101,8 @@ class ComposedContactModel final : public ContactModel {
       if (lower_first_[static_cast<std::size_t>(found)] != lower_first[k]) history[k].flip();
       touching[k] = 1;
     }
+    // Every touching pair of the old list is in the new one (its balls are within reach), except
+    // those of removed balls, whose springs on_permute released.
     history_.swap(history);
     touching_.swap(touching);
     lower_first_.swap(lower_first);
@@ -108,6 +110,7 @@ class ComposedContactModel final : public ContactModel {
     ensure_wall_storage(particles.size());
     lay_out_wall_slots(particles.size(), search);
     if (exclusion_) map_exclusions();
+    pairs_numbered_as_balls_ = true;
   }
 
   void set_pair_exclusion(const PairExclusion* exclusion) override {
@@ -119,7 +122,13 @@ class ComposedContactModel final : public ContactModel {
 
   // The wall contacts follow their balls, each ball keeping slots for its contacts only, until
   // the rebuild that follows every permutation lays the slots out from the new candidates.
-  void on_permute(const std::vector<std::int32_t>& kept) override {
+  void on_permute(const std::vector<std::int32_t>& kept, const Particles& particles, const NeighbourSearch& search) override {
+    std::vector<std::uint8_t> kept_flags(particles.size(), 0);
+    for (const std::int32_t old : kept) kept_flags[static_cast<std::size_t>(old)] = 1;
+    // The pair list numbers the balls as they are only until the first permutation after a rebuild
+    // (a rebuild removes balls, then may sort them: the sort keeps every ball).
+    if (pairs_numbered_as_balls_) release_pairs_of_removed_balls(kept_flags, particles, search);
+    pairs_numbered_as_balls_ = false;
     WallContactTable table;
     std::vector<History> history;
     table.count.resize(kept.size(), 0);
@@ -135,6 +144,11 @@ class ComposedContactModel final : public ContactModel {
       history.insert(history.end(), wall_history_.begin() + from, wall_history_.begin() + from + static_cast<std::ptrdiff_t>(count));
     }
     table.first_slot[kept.size()] = static_cast<std::int32_t>(table.records.size());
+    for (std::size_t old = 0; old < kept_flags.size() && old < walls_.count.size(); ++old)  // the wall contacts of removed balls end
+      if (!kept_flags[old])
+        for (std::size_t s = 0; s < walls_.count[old]; ++s)
+          pending_release_ += Law::released_energy(wall_history_[static_cast<std::size_t>(walls_.first_slot[old]) + s],
+                                                   coefficients_.ball_wall[static_cast<std::size_t>(particles.material[old])]);
     walls_ = std::move(table);
     wall_history_.swap(history);
   }
@@ -144,6 +158,8 @@ class ComposedContactModel final : public ContactModel {
     ensure_wall_storage(particles.size());
     if (!walls_.reachable_listed) lay_out_wall_slots(particles.size(), search);  // after a restore
     if (exclusion_ && (exclusion_->version() != exclusion_version_ || entry_of_pair_.size() != keys_.size())) map_exclusions();
+    tally.dissipation.spring_release += pending_release_;  // from the rebuild, removals or a wall's removal before this step's forces
+    pending_release_ = 0.0;
     compute_ball_ball(particles, search, dt, measure_energy, tally);
     const bool skip_sleepers = asleep != nullptr && !measure_energy;
     compute_ball_wall(particles, search, walls, dt, measure_energy, tally, skip_sleepers ? asleep : nullptr,
@@ -153,12 +169,15 @@ class ComposedContactModel final : public ContactModel {
 
   const WallContactTable& wall_contacts() const override { return walls_; }
 
-  void forget_wall(std::int32_t wall) override {
+  void forget_wall(std::int32_t wall, const Particles& particles) override {
     for (std::size_t i = 0; i < walls_.count.size(); ++i) {
       const auto first = static_cast<std::size_t>(walls_.first_slot[i]);
       std::size_t kept = 0;
       for (std::size_t s = first; s < first + walls_.count[i]; ++s) {
-        if (walls_.records[s].wall == wall) continue;
+        if (walls_.records[s].wall == wall) {
+          pending_release_ += Law::released_energy(wall_history_[s], coefficients_.ball_wall[static_cast<std::size_t>(particles.material[i])]);
+          continue;
+        }
         walls_.records[first + kept] = walls_.records[s];
         wall_history_[first + kept] = wall_history_[s];
         ++kept;
@@ -190,6 +209,7 @@ class ComposedContactModel final : public ContactModel {
     archive.put("contacts/wall_first_slot", walls_.first_slot);
     archive.put("contacts/wall_records", walls_.records);
     archive.put("contacts/wall_history", wall_history_);
+    archive.put_value("contacts/pending_release", pending_release_);  // balls removed after the last step's forces
   }
   void restore_state(const StateArchive& archive) override {
     history_ = archive.get<History>("contacts/pair_history");
@@ -200,15 +220,28 @@ class ComposedContactModel final : public ContactModel {
     walls_.first_slot = archive.get<std::int32_t>("contacts/wall_first_slot");
     walls_.records = archive.get<WallContactRecord>("contacts/wall_records");
     wall_history_ = archive.get<History>("contacts/wall_history");
+    pending_release_ = archive.get_value<double>("contacts/pending_release");
     if (walls_.first_slot.size() != walls_.count.size() + 1 ||
         (!walls_.first_slot.empty() && static_cast<std::size_t>(walls_.first_slot.back()) != walls_.records.size()) ||
         wall_history_.size() != walls_.records.size())
       throw std::runtime_error("checkpoint's wall-contact table is inconsistent (written by another version?)");
     walls_.reachable_listed = false;  // listed from the restored candidates and contacts at the next compute
     buffered_threads_ = 1;
+    pairs_numbered_as_balls_ = true;  // the search's restored pairs index the restored balls
   }
 
  private:
+  // The touching pairs of the current list with a ball not kept: their contacts end.
+  void release_pairs_of_removed_balls(const std::vector<std::uint8_t>& kept_flags, const Particles& particles, const NeighbourSearch& search) {
+    const std::size_t pairs = std::min(touching_.size(), search.pair_count());
+    for (std::size_t k = 0; k < pairs; ++k) {
+      if (!touching_[k]) continue;
+      const auto i = static_cast<std::size_t>(search.pair_first()[k]), j = static_cast<std::size_t>(search.pair_second()[k]);
+      if (kept_flags[i] && kept_flags[j]) continue;
+      pending_release_ += Law::released_energy(history_[k], coefficients_.pair(particles.material[i], particles.material[j]));
+    }
+  }
+
   // A new ball count (the first rebuild): no contacts and no slots yet.
   void ensure_wall_storage(std::size_t n) {
     if (walls_.count.size() == n && walls_.first_slot.size() == n + 1) return;
@@ -277,7 +310,7 @@ class ComposedContactModel final : public ContactModel {
   void compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy, ContactStepTally& tally);
   template <bool Excluding>
   std::size_t list_touching_pairs(std::size_t begin, std::size_t end, const Particles& p, const std::int32_t* __restrict first,
-                                  const std::int32_t* __restrict second, std::int32_t* __restrict listed);
+                                  const std::int32_t* __restrict second, std::int32_t* __restrict listed, double& released);
   void evaluate_touching_pairs(const std::int32_t* __restrict listed, std::size_t count, const Particles& p,
                                const std::int32_t* __restrict first, const std::int32_t* __restrict second, Vector3* __restrict force,
                                Vector3* __restrict torque, double dt, bool measure_energy, DissipationTally& local, double& elastic);
@@ -317,6 +350,8 @@ class ComposedContactModel final : public ContactModel {
   std::vector<PairKey> spare_keys_;
   std::vector<std::int32_t> remap_offsets_, remap_cursor_;                  // on_rebuild's grouping, kept to reuse the memory
   std::vector<std::pair<std::int64_t, std::size_t>> remap_entries_;         // (higher id, old pair index)
+  double pending_release_ = 0.0;  // J released by contacts that ended outside the force loops, booked at the next compute
+  bool pairs_numbered_as_balls_ = true;  // no permutation since the last on_rebuild: the search's pairs index the balls
   WallContactTable walls_;
   std::vector<History> wall_history_;  // parallel to walls_.records
   std::vector<std::int32_t> spare_wall_first_slot_;  // lay_out_wall_slots' new columns, swapped with the three above

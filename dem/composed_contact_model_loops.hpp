@@ -20,13 +20,13 @@ namespace talus::dem {
 // Pass 1 over the pairs [begin, end): stores which touch (the outcome is
 // stored, not branched on: with a fifth of the pairs touching that branch was
 // mispredicted often), lists the touching ones in `listed`, clears the
-// history of the pairs that stopped touching (rare: predictable). Returns how
-// many it listed.
+// history of the pairs that stopped touching (rare: predictable), adding what
+// their springs held to `released` (J). Returns how many it listed.
 template <class Law>
 template <bool Excluding>
 std::size_t ComposedContactModel<Law>::list_touching_pairs(std::size_t begin, std::size_t end, const Particles& p,
                                                            const std::int32_t* __restrict first, const std::int32_t* __restrict second,
-                                                           std::int32_t* __restrict listed) {
+                                                           std::int32_t* __restrict listed, double& released) {
   const Vector3* __restrict position = p.position.data();
   const double* __restrict radius = p.radius.data();
   History* __restrict history = history_.data();
@@ -47,7 +47,11 @@ std::size_t ComposedContactModel<Law>::list_touching_pairs(std::size_t begin, st
     } else {
       now = overlapping(k);
     }
-    if (touching[k] && !now) history[k] = History{};
+    if (touching[k] && !now) {
+      const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
+      released += Law::released_energy(history[k], coefficients_.pair(p.material[i], p.material[j]));
+      history[k] = History{};
+    }
     touching[k] = now;
     listed[listed_count] = static_cast<std::int32_t>(k);
     listed_count += now;
@@ -167,17 +171,17 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
   if (touching_counts_.size() < static_cast<std::size_t>(threads)) touching_counts_.resize(static_cast<std::size_t>(threads));
   const std::int32_t* first = search.pair_first().data();
   const std::int32_t* second = search.pair_second().data();
-  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
+  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, spring_release = 0, elastic = 0;
   std::size_t contacts = 0;
-#pragma omp parallel num_threads(threads) reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts)
+#pragma omp parallel num_threads(threads) reduction(+ : normal_damping, shear_damping, slip, rolling_slip, spring_release, elastic, contacts)
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
     Vector3* force = thread == 0 ? p.force.data() : force_buffers_[thread].data();
     Vector3* torque = thread == 0 ? p.torque.data() : torque_buffers_[thread].data();
     const auto [begin, end] = detail::equal_block(pair_count, thread, team);
     std::int32_t* segment = touching_list_.data() + begin;
-    touching_counts_[thread] = exclusion_ ? list_touching_pairs<true>(begin, end, p, first, second, segment)
-                                          : list_touching_pairs<false>(begin, end, p, first, second, segment);
+    touching_counts_[thread] = exclusion_ ? list_touching_pairs<true>(begin, end, p, first, second, segment, spring_release)
+                                          : list_touching_pairs<false>(begin, end, p, first, second, segment, spring_release);
 #pragma omp barrier
     // This thread's share of the touching pairs, numbered across the segments of pass 1 in order.
     std::size_t touching_total = 0;
@@ -207,6 +211,7 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
   tally.dissipation.shear_damping += shear_damping;
   tally.dissipation.slip += slip;
   tally.dissipation.rolling_slip += rolling_slip;
+  tally.dissipation.spring_release += spring_release;
   tally.elastic_energy += elastic;
   tally.ball_ball_contacts += contacts;
 }
@@ -305,6 +310,9 @@ template <class Law>
     records[g] = {contact.normal, out.normal_force, contact.wall, contact.point};
     if (measure_energy) sums.elastic += Law::stored_energy(input, histories[g]);
   }
+  for (std::size_t s = 0; s < old_count; ++s)  // last step's contacts that ended: their springs' energy is released
+    if (!((used >> s) & 1u))
+      sums.dissipation.spring_release += Law::released_energy(wall_history_[first + s], coefficients_.ball_wall[static_cast<std::size_t>(p.material[i])]);
   for (std::size_t g = 0; g < new_count; ++g) {
     walls_.records[first + g] = records[g];
     wall_history_[first + g] = histories[g];
@@ -357,9 +365,10 @@ void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const Neighbou
                                                     double dt, bool measure_energy, const std::uint8_t* asleep, int threads,
                                                     WallLoopSums& sums) {
   const std::size_t n = p.size();
-  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, elastic = 0;
+  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, spring_release = 0, elastic = 0;
   std::size_t contacts = 0, overflow = 0, dropped = 0;
-#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, elastic, contacts, overflow, dropped) num_threads(threads)
+#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, spring_release, elastic, contacts, overflow, dropped) \
+    num_threads(threads)
   {
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
     WallLoopSums local;
@@ -393,12 +402,13 @@ void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const Neighbou
     shear_damping += local.dissipation.shear_damping;
     slip += local.dissipation.slip;
     rolling_slip += local.dissipation.rolling_slip;
+    spring_release += local.dissipation.spring_release;
     elastic += local.elastic;
     contacts += local.contacts;
     overflow += local.overflow;
     dropped += local.dropped;
   }
-  sums.dissipation = {normal_damping, shear_damping, slip, rolling_slip};
+  sums.dissipation = {normal_damping, shear_damping, slip, rolling_slip, spring_release};
   sums.elastic = elastic;
   sums.contacts = contacts;
   sums.overflow = overflow;
@@ -428,6 +438,7 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
   tally.dissipation.shear_damping += sums.dissipation.shear_damping;
   tally.dissipation.slip += sums.dissipation.slip;
   tally.dissipation.rolling_slip += sums.dissipation.rolling_slip;
+  tally.dissipation.spring_release += sums.dissipation.spring_release;
   tally.elastic_energy += sums.elastic;
   tally.ball_wall_contacts += sums.contacts;
   tally.dropped_wall_contacts += sums.dropped;

@@ -1,7 +1,9 @@
 // Evaluation of one contact by a composed law: normal force with optional
 // dashpot (paper Eqs. 5-7, both PFC dashpot modes), tangential spring with
 // Coulomb slip (paper 2.4), optional rolling spring (PFC rrlinear). Every
-// joule the law removes is tallied by mechanism.
+// joule the law removes is tallied by mechanism: the normal dashpot, the
+// shear dashpot while the contact sticks, slip (all of the tangential work
+// while it slides), rolling slip.
 #pragma once
 
 #include "dem/contact_law.hpp"
@@ -17,14 +19,33 @@ struct ComposedLaw {
   static constexpr bool damped = Damped;
   static constexpr bool rolling = Rolling;
 
+  // The dashpot forces a damped contact applied at the last step, for the ledger: velocity
+  // Verlet moves the balls over a step under the mean of the step's old and new forces, and a
+  // dashpot's work tallied with its new force alone is off by c dt / 4 |v|^2 each time a contact
+  // speeds up or slows down (9 % of the energy of a damped sliding sphere).
+  struct LedgerState {
+    Vector3 shear_dashpot = Vector3::Zero();  // on ball i, N
+    double normal_dashpot = 0.0;              // N, along the normal (repulsive positive)
+    void flip() { shear_dashpot = -shear_dashpot; }
+  };
   struct History {
     typename Tangential::State tangential{};
     std::conditional_t<Rolling, VectorState, EmptyState> rolling_moment{};
+    std::conditional_t<Damped, LedgerState, EmptyState> ledger{};
     void flip() {
       tangential.flip();
       rolling_moment.flip();
+      ledger.flip();
     }
   };
+
+  // What the contact's springs hold when its history is dropped (the contact ended), J: the
+  // tangential spring of a damped contact. Undamped, the Coulomb limit mu F_n holds the spring
+  // down as the normal force vanishes at separation, and so it does the rolling spring's.
+  static double released_energy(const History& h, const PairCoefficients& coefficients) {
+    if constexpr (Damped && Tangential::enabled) return Tangential::released_energy(h.tangential, coefficients);
+    else return 0.0;
+  }
 
   static double tangential_stiffness(const ContactInput& c) {
     if constexpr (Tangential::enabled) return Tangential::stiffness(c);
@@ -39,14 +60,17 @@ struct ComposedLaw {
     else return 2.0 * beta * std::sqrt(tangential_stiffness(c)) * root_mass;
   }
 
-  static double normal_force(const ContactInput& c, double approach_speed, double root_mass, const DampingOptions& options,
+  static double normal_force(const ContactInput& c, History& h, double approach_speed, double root_mass, const DampingOptions& options,
                              double dt, DissipationTally& tally) {
     const double elastic = Normal::elastic_force(c);
     if constexpr (!Damped) return elastic;
-    double damping = Normal::dashpot(c, root_mass) * approach_speed;
-    if (options.mode == NormalDashpotMode::no_tension && elastic + damping < 0.0) damping = -elastic;
-    tally.normal_damping += damping * approach_speed * dt;
-    return elastic + damping;
+    else {
+      double damping = Normal::dashpot(c, root_mass) * approach_speed;
+      if (options.mode == NormalDashpotMode::no_tension && elastic + damping < 0.0) damping = -elastic;
+      tally.normal_damping += 0.5 * (h.ledger.normal_dashpot + damping) * approach_speed * dt;  // the step's mean force
+      h.ledger.normal_dashpot = damping;
+      return elastic + damping;
+    }
   }
 
   static Vector3 tangential_force(const ContactInput& c, History& h, const Vector3& tangential_velocity, double normal,
@@ -67,15 +91,28 @@ struct ComposedLaw {
         const double along_norm = along.norm();
         total = along_norm > 0.0 ? Vector3(limit / along_norm * along) : Vector3::Zero();
         const Vector3 new_spring = total - dashpot;
-        // Slip work: what the midpoint spring force did, less the change of stored energy. (The
-        // stored energy of the trial force less that of new_spring overcounts by about k |v_t dt|^2 / 2
-        // a step: all of the tally when mu = 0.)
+        // Slip work, all of it friction: what the spring's midpoint force did over the step, less
+        // the change of its stored energy (old_spring is last step's force, so this is exact; the
+        // stored energy of the trial force less that of new_spring would overcount by about
+        // k |v_t dt|^2 / 2 a step, all of the tally when mu = 0), and the dashpot's work with the
+        // step's mean dashpot force: a sliding contact's whole tangential force is friction, the
+        // dashpot's part included when the limit caps their sum (as LIGGGHTS does). Booked as shear
+        // damping, c |v_t|^2 dt exceeded the capped force's work once c |v_t| > mu F_n (a fast
+        // slide), and the spring's share ran negative.
         const double k = Tangential::stiffness(c);
-        const Vector3 old_spring = spring + k * dt * tangential_velocity;
+        const Vector3 old_spring = spring + k * dt * tangential_velocity;  // before this step's increment
         tally.slip += (spring - new_spring).dot(old_spring + new_spring) / (2.0 * k);
+        if constexpr (Damped) {
+          tally.slip -= 0.5 * (h.ledger.shear_dashpot + dashpot).dot(tangential_velocity) * dt;  // the step's mean force
+          h.ledger.shear_dashpot = dashpot;
+        }
         Tangential::set_spring_force(h.tangential, c, new_spring);
+        return total;
       }
-      tally.shear_damping -= dashpot.dot(tangential_velocity) * dt;
+      if constexpr (Damped) {
+        tally.shear_damping -= 0.5 * (h.ledger.shear_dashpot + dashpot).dot(tangential_velocity) * dt;
+        h.ledger.shear_dashpot = dashpot;
+      }
       return total;
     }
   }
@@ -105,7 +142,7 @@ struct ComposedLaw {
                                 DissipationTally& tally) {
     const double approach_speed = c.relative_velocity.dot(c.normal);
     const double root_mass = Damped ? std::sqrt(c.effective_mass) : 0.0;  // kg^(1/2), for both dashpots
-    const double normal = normal_force(c, approach_speed, root_mass, options, dt, tally);
+    const double normal = normal_force(c, h, approach_speed, root_mass, options, dt, tally);
     const Vector3 tangential_velocity = c.relative_velocity - approach_speed * c.normal;
     const Vector3 tangential = tangential_force(c, h, tangential_velocity, normal, root_mass, options, dt, tally);
     return {tangential - normal * c.normal, rolling_moment(c, h, normal, dt, tally), normal};

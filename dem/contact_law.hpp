@@ -28,6 +28,7 @@ struct PairCoefficients {
   // one square root, of m, for both dashpots instead of one per dashpot.
   double normal_dashpot_per_root_mass = 0;
   double shear_dashpot_per_root_mass = 0;
+  double half_shear_compliance = 0;  // 1 / (2 k_s), m/N: a linear shear spring's energy |F|^2 / (2 k_s) as one product
 };
 
 struct ContactInput {
@@ -46,8 +47,12 @@ struct ContactOutput {
   double normal_force;     // total normal force, N (may be < 0 in full dashpot mode)
 };
 
+// spring_release: what a damped contact's tangential spring held when the contact ended (the
+// balls parted, a ball or a wall was removed). Capping spring and dashpot together (as LIGGGHTS
+// does) leaves c |v_t| - mu F_n in the spring of a fast slide, and that energy, dropped with the
+// contact's history, was missing from the ledger (4 % of the demo's energy).
 struct DissipationTally {
-  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0;  // J
+  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, spring_release = 0;  // J
 };
 
 struct EmptyState {
@@ -105,20 +110,30 @@ struct CoulombSpring {
   static void set_spring_force(State& s, const ContactInput&, const Vector3& force) { s.value = force; }
   static double energy(const State& s, const ContactInput& c) { return s.value.squaredNorm() / (2.0 * stiffness(c)); }
   static double energy_of_force(const Vector3& f, const ContactInput& c) { return f.squaredNorm() / (2.0 * stiffness(c)); }
+  // What the spring holds, from its state alone (when its contact ends).
+  static double released_energy(const State& s, const PairCoefficients& coefficients) {
+    return s.value.squaredNorm() * coefficients.half_shear_compliance;
+  }
 };
 
 // Mindlin no-slip tangential stiffness k_t = 8 G* sqrt(R* delta), acting on
 // the accumulated tangential displacement (as LIGGGHTS' tangential history).
 struct MindlinTangential {
   static constexpr const char* name = "mindlin";
-  using State = VectorState;  // tangential displacement of i relative to the other body, m
+  struct State {
+    Vector3 value = Vector3::Zero();  // tangential displacement of i relative to the other body, m
+    double stiffness = 0.0;           // k_t at the last evaluation, N/m: the spring's energy when its contact ends
+    void flip() { value = -value; }
+  };
   static constexpr bool enabled = true;
   static double stiffness(const ContactInput& c) { return 8.0 * c.coefficients->effective_shear * std::sqrt(c.effective_radius * c.overlap); }
   static Vector3 spring_force(State& s, const ContactInput& c, const Vector3& tangential_velocity, double dt) {
     s.value += tangential_velocity * dt;
-    return -stiffness(c) * s.value;
+    s.stiffness = stiffness(c);
+    return -s.stiffness * s.value;
   }
   static void set_spring_force(State& s, const ContactInput& c, const Vector3& force) { s.value = -force / stiffness(c); }
+  static double released_energy(const State& s, const PairCoefficients&) { return 0.5 * s.stiffness * s.value.squaredNorm(); }
   static double energy(const State& s, const ContactInput& c) { return 0.5 * stiffness(c) * s.value.squaredNorm(); }
   static double energy_of_force(const Vector3& f, const ContactInput& c) { return f.squaredNorm() / (2.0 * stiffness(c)); }
 };

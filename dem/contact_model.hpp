@@ -82,8 +82,9 @@ class ContactModel {
   virtual std::string name() const = 0;
   // Lists remapped after the neighbour search rebuilt them (histories follow ball ids).
   virtual void on_rebuild(const Particles& particles, const NeighbourSearch& search) = 0;
-  // Before particles.permute(kept): per-ball data follows the balls.
-  virtual void on_permute(const std::vector<std::int32_t>& kept_old_indices) = 0;
+  // Before particles.permute(kept) and search.on_permute(kept): per-ball data follows the balls, and
+  // the contacts of the balls left out end (their springs' energy is released at the next compute).
+  virtual void on_permute(const std::vector<std::int32_t>& kept_old_indices, const Particles& particles, const NeighbourSearch& search) = 0;
   // Adds contact forces and torques to particles.force / torque. With
   // `asleep` (per ball, dem/sleeping.hpp) the pairs of two sleepers (after
   // search.active_pair_count()) and the wall contacts of sleepers are
@@ -95,7 +96,7 @@ class ContactModel {
   // Per pair of the neighbour list: 1 while the two balls touch.
   virtual const std::vector<std::uint8_t>& pair_touching() const = 0;
   virtual const WallContactTable& wall_contacts() const = 0;
-  virtual void forget_wall(std::int32_t wall) = 0;
+  virtual void forget_wall(std::int32_t wall, const Particles& particles) = 0;  // the wall's contacts end
   // Number of current contacts of each ball (ball-ball and ball-wall).
   virtual std::vector<int> contact_counts(const Particles& particles, const NeighbourSearch& search) const = 0;
   // Pairs to skip (nullptr: none); the object outlives the model's use of it.

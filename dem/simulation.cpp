@@ -104,6 +104,7 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   contact_dissipation_.shear_damping += tally_.dissipation.shear_damping;
   contact_dissipation_.slip += tally_.dissipation.slip;
   contact_dissipation_.rolling_slip += tally_.dissipation.rolling_slip;
+  contact_dissipation_.spring_release += tally_.dissipation.spring_release;
   if (measure_energy) last_elastic_ = tally_.elastic_energy;
   dropped_wall_contacts_ += tally_.dropped_wall_contacts;
   const ActiveBalls balls = active_balls();
@@ -347,7 +348,7 @@ void Simulation::remove_walls_due() {
 void Simulation::remove_wall(std::size_t wall) {
   if (wall >= walls_.size() || !walls_[wall].active) return;
   walls_[wall].active = false;
-  contacts_->forget_wall(static_cast<std::int32_t>(wall));
+  contacts_->forget_wall(static_cast<std::int32_t>(wall), particles_);
   if (sleep_) sleep_->wake_all(particles_);
   rebuild_requested_ = true;
 }
@@ -437,7 +438,7 @@ ActiveBalls Simulation::active_balls() const {
 
 void Simulation::permute_balls(const std::vector<std::int32_t>& kept) {
   if (sleep_) sleep_->on_permute(kept);
-  contacts_->on_permute(kept);
+  contacts_->on_permute(kept, particles_, search_);
   search_.on_permute(kept);
   for (const auto& effect : effects_) effect->on_permute(kept);
   particles_.permute(kept);
@@ -461,6 +462,7 @@ EnergyReport Simulation::energy() const {
   report.dissipated["shear_damping"] = contact_dissipation_.shear_damping;
   report.dissipated["slip"] = contact_dissipation_.slip;
   report.dissipated["rolling_slip"] = contact_dissipation_.rolling_slip;
+  report.dissipated["spring_release"] = contact_dissipation_.spring_release;
   if (sleep_) report.dissipated["sleep"] = sleep_->dissipated_energy();
   report.removed = removed_energy_;
   return report;

@@ -220,11 +220,17 @@ TEST_CASE("the wall-contact loops visit the balls that can reach a wall: every b
 TEST_CASE("the wall-contact table gives a ball a slot per wall candidate and none far from the walls", "[fast][effects]") {
   ThreadCountGuard guard;
   constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
-  // Sorted at every rebuild as well: the slots follow their balls through the permutations.
+  // Sorted at every rebuild as well: the slots follow their balls through the permutations, also
+  // those of a rebuild that removes balls and then sorts the rest.
   for (const std::uint32_t sort_interval : {0u, 1u}) {
     Simulation sim = heap(1000, gravity(), 2, false, false, sort_interval);
     std::size_t most_slots = 0, most_contacts = 0;
     for (int block = 0; block < 20; ++block) {
+      if (block == 16) {
+        std::vector<std::int64_t> ids;
+        for (std::int64_t id = 0; id < 1000; id += 7) ids.push_back(id);  // the lowest layers among them, on the floor
+        sim.remove_balls(ids, "test");
+      }
       sim.run_steps(25);
       const WallContactTable& table = sim.contact_model().wall_contacts();
       const NeighbourSearch& search = sim.neighbour_search();

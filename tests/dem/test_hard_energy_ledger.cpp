@@ -2,7 +2,8 @@
 // Coulomb-limited springs do, not the stored energy of the over-stretched
 // trial spring (which counts k |v_t dt|^2 / 2 of phantom dissipation every
 // slipping step, all of the tally when mu = 0). Checked against the
-// analytic energy a sliding sphere loses before it rolls.
+// analytic energy a sliding sphere loses before it rolls, with and without
+// viscous damping: a sliding contact's friction is slip, never shear damping.
 #include "test_hard_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -15,7 +16,7 @@ namespace {
 constexpr double radius = 0.5, density = 2650.0;
 
 struct Slide {
-  double initial = 0, error = 0, slip = 0, rolling_slip = 0;
+  double initial = 0, error = 0, slip = 0, rolling_slip = 0, shear_damping = 0, normal_damping = 0;
   Vector3 velocity, spin;
 };
 
@@ -36,6 +37,8 @@ Slide slide(const ContactSetup& setup, double v0, const Vector3& spin, double se
   result.error = e.total() - result.initial;
   result.slip = e.dissipated.at("slip");
   result.rolling_slip = e.dissipated.at("rolling_slip");
+  result.shear_damping = e.dissipated.at("shear_damping");
+  result.normal_damping = e.dissipated.at("normal_damping");
   result.velocity = sim.particles().velocity[0];
   result.spin = sim.particles().spin[0];
   return result;
@@ -82,6 +85,104 @@ TEST_CASE("a sliding sphere loses 2/7 of its kinetic energy to slip before it ro
     CHECK(std::abs(s.spin.y() * radius - 5.0 / 7.0 * v0) < 0.04 * v0);
     CHECK(std::abs(s.slip - 2.0 / 7.0 * kinetic) < 1e-2 * 2.0 / 7.0 * kinetic);  // the energy slip took
     CHECK(std::abs(s.error) < 1e-4 * kinetic);                                  // and the ledger closes
+  }
+}
+
+TEST_CASE("a damped sliding sphere books its friction as slip: the shear dashpot's share of the capped force too", "[fast][hard]") {
+  // Shear damping ratio 0.7 at 1e7 N/m: c |v_t| is about 1e5 N at 3 m/s, far above mu m g = 4e3 N,
+  // so the dashpot alone would exceed the Coulomb limit; the limit caps spring and dashpot together.
+  const double k = 1e7, mass = sphere_mass(radius, density), v0 = 3.0, kinetic = 0.5 * mass * v0 * v0;
+  ContactSetup setup = linear_setup(k, 0.3);
+  setup.viscous_damping = true;
+  setup.ball_wall.normal_damping_ratio = 0.3;
+  setup.ball_wall.shear_damping_ratio = 0.7;
+  setup.ball_ball = setup.ball_wall;
+  const Slide s = slide(setup, v0, Vector3::Zero(), 3.0, mass * 9.81 / k);
+  INFO("slip " << s.slip << " J (expected " << 2.0 / 7.0 * kinetic << "), shear damping " << s.shear_damping << " J, normal damping "
+               << s.normal_damping << " J, ledger error " << s.error << " J, final velocity " << s.velocity.transpose());
+  TALUS_REPORT("damped slide to roll: slip tally / (2/7 KE0) = " << s.slip / (2.0 / 7.0 * kinetic) << ", shear damping "
+                                                                << s.shear_damping / kinetic << " KE0, ledger error " << s.error / kinetic
+                                                                << " KE0");
+  CHECK(std::abs(s.velocity.x() - 5.0 / 7.0 * v0) < 0.01 * v0);  // rolls at 5/7 v0 (the dashpot stills the rocking)
+  // What it lost before rolling, nearly all of it as slip: the shear dashpot takes only what the
+  // spring still holds when the contact sticks (the slide leaves c |v_t| - mu m g in it).
+  CHECK(std::abs(s.slip + s.shear_damping - 2.0 / 7.0 * kinetic) < 1e-2 * 2.0 / 7.0 * kinetic);
+  CHECK(s.slip > 0.95 * 2.0 / 7.0 * kinetic);
+  CHECK(s.shear_damping >= 0.0);
+  // The dashpots' tallies take the mean of the step's old and new force, as velocity Verlet moves
+  // the balls: the ledger closes to 1e-4 (2e-6 measured; 9e-2 with the new force alone, c dt / 2m =
+  // 0.085 here, the slide's c dt / 4 v0^2).
+  CHECK(std::abs(s.error) < 1e-4 * kinetic);
+}
+
+TEST_CASE("a damped contact that ends while sliding releases its spring's energy into the ledger", "[fast][hard]") {
+  // A fast damped slide holds c |v_t| - mu F_n in the tangential spring (spring and dashpot capped
+  // together): about twice the ball's kinetic energy here. Ended mid-slide four ways, the contact's
+  // history is dropped, and what its spring held is booked as spring_release; for the linear
+  // spring (its force the state) and for Mindlin's (its displacement, with the last stiffness).
+  // Mindlin's only on the floor, at a steady overlap: where the overlap changes, so does k_t, and
+  // the ledger does not book what that does to the energy of a spring this loaded (two Hertz balls
+  // parting mid-slide leave nine tenths of KE0 out).
+  const double mass = sphere_mass(radius, density), v0 = 3.0, kinetic = 0.5 * mass * v0 * v0;
+  ContactSetup linear = linear_setup(1e7, 0.3);
+  linear.viscous_damping = true;
+  linear.ball_wall.normal_damping_ratio = 0.3;
+  linear.ball_wall.shear_damping_ratio = 0.7;
+  linear.ball_ball = linear.ball_wall;
+  ContactSetup hertz = linear;
+  hertz.normal_law = "hertz";
+  hertz.tangential_law = "mindlin";
+  hertz.ball_ball.youngs_modulus = hertz.ball_wall.youngs_modulus = 5e9;
+  hertz.ball_ball.poisson_ratio = hertz.ball_wall.poisson_ratio = 0.25;
+  const double e_star = 5e9 / (2.0 * (1.0 - 0.25 * 0.25));  // as in the slide above
+  const double hertz_overlap = std::pow(mass * 9.81 / (4.0 / 3.0 * e_star * std::sqrt(radius)), 2.0 / 3.0);
+  enum class Ending { wall_removed, ball_on_wall_removed, balls_part, ball_of_pair_removed };
+  for (const bool is_linear : {true, false}) {
+  for (const Ending ending : {Ending::wall_removed, Ending::ball_on_wall_removed, Ending::balls_part, Ending::ball_of_pair_removed}) {
+    const bool on_wall = ending == Ending::wall_removed || ending == Ending::ball_on_wall_removed;
+    if (!is_linear && !on_wall) continue;
+    const ContactSetup& setup = is_linear ? linear : hertz;
+    const double overlap = is_linear ? mass * 9.81 / 1e7 : hertz_overlap;
+    Particles particles;
+    std::vector<Wall> walls;
+    if (on_wall) {  // sliding on the floor, as above
+      particles.add(ball({0, 0, radius - overlap}, radius, {v0, 0, 0}, Vector3::Zero(), density));
+      walls.push_back(make_plane_wall("floor", {0, 0, 0}, {0, 0, 1}));
+      if (ending == Ending::wall_removed) walls[0].removal_time = 0.05;
+    } else {  // no gravity: two balls pressed together by a millimetre, one sliding past the other
+      particles.add(ball({0, 0, 0}, radius, Vector3::Zero(), Vector3::Zero(), density));
+      particles.add(ball({2.0 * radius - 1e-3, 0, 0}, radius, {0, v0, 0}, Vector3::Zero(), density));
+    }
+    Simulation sim(std::move(particles), std::move(walls), setup, effects_of(on_wall ? gravity() : nullptr), SimulationSettings{});
+    const double initial = sim.energy().total();
+    double released_before_end = 0.0;
+    bool removal_asked = false;
+    const auto steps = static_cast<std::uint64_t>(0.2 / sim.time_step());
+    for (std::uint64_t s = 0; s < steps; ++s) {
+      if (!removal_asked && sim.time() >= 0.01 &&
+          (ending == Ending::ball_on_wall_removed || ending == Ending::ball_of_pair_removed)) {
+        released_before_end = sim.energy().dissipated.at("spring_release");
+        sim.remove_balls({on_wall ? 0 : 1}, "test");
+        removal_asked = true;
+      }
+      sim.step(true);
+    }
+    const EnergyReport e = sim.energy();
+    const char* law = is_linear ? "linear" : "hertz + mindlin";
+    INFO(law << ", ending " << static_cast<int>(ending) << ": spring_release " << e.dissipated.at("spring_release")
+             << " J (before the end " << released_before_end << " J), ledger error " << e.total() - initial << " J of " << kinetic << " J");
+    TALUS_REPORT("contact ended mid-slide, " << law << ", way " << static_cast<int>(ending) << ": spring_release "
+                                             << e.dissipated.at("spring_release") / kinetic << " KE0, ledger error "
+                                             << (e.total() - initial) / kinetic << " KE0");
+    CHECK(released_before_end == 0.0);
+    CHECK(e.dissipated.at("spring_release") > 0.1 * kinetic);  // left out, the ledger would be off by this much
+    // A wall or ball removed mid-slide goes between the step's first half-kick and its forces: the
+    // contact's last force (mu m g) acted for that half step with its work never booked, at most
+    // mu m g v0 dt / 2 (measured 2.7e-3 and 2.9e-3 of KE0; the spring's release 1.3 and 1.8 KE0). Two
+    // balls parting unload the contact to nothing first: 1e-4 (measured 4e-5 and 6e-5).
+    const double tolerance = on_wall ? 2.0 * 0.3 * mass * 9.81 * v0 * sim.time_step() : 1e-4 * kinetic;
+    CHECK(std::abs(e.total() - initial) < tolerance);
+  }
   }
 }
 
