@@ -17,8 +17,7 @@
 //    energy released; kinetic energy never above the energy the ledger makes
 //    available (initial kinetic + potential + elastic minus the current
 //    potential, elastic and removed energies); the summed dissipation never
-//    decreasing (the columns one by one need not: the demo's
-//    dissipated_slip_J runs negative against dissipated_shear_damping_J);
+//    decreasing;
 //  - no reheating of the deposit: kinetic energy over the last tenth of the
 //    run (but not before the demo's own duration, when the heap still
 //    settles) below reheating_fraction of its peak, translational energy
@@ -62,13 +61,15 @@ using namespace talus::pipeline::testing;
 
 namespace {
 
-// Bounds, each against what was measured on the demo at ten times its duration (2026-12-12).
-constexpr double ledger_tolerance = 0.05;       // of the largest potential energy released; measured 0.019, all of
-                                                // it during the violent run-out (a collision-rich 1e14 J transfer)
-constexpr double tail_drift_tolerance = 1e-4;   // of it, from the demo's own duration on; measured 2.5e-7
-constexpr double reheating_fraction = 1e-3;     // kinetic energy over the last tenth / its peak; measured 9.7e-5 (spin
-                                                // about contact normals, which no contact law damps)
-constexpr double translation_reheating_fraction = 1e-5;  // translational kinetic energy likewise; measured 7e-8, and
+// Bounds, each against what was measured on the demo at ten times its duration (2026-12-12, and
+// 2026-12-13 after the ledger's dashpot and spring-release terms).
+constexpr double ledger_tolerance = 5e-3;       // of the largest potential energy released; measured 5.3e-4, almost all
+                                                // of it during the violent run-out (1.9e-2 before the dashpots' work
+                                                // was tallied with the step's mean force and released springs booked)
+constexpr double tail_drift_tolerance = 1e-4;   // of it, from the demo's own duration on; measured 1.2e-8 (2.5e-7 before)
+constexpr double reheating_fraction = 1e-3;     // kinetic energy over the last tenth / its peak; measured 8.8e-6, 9.7e-5
+                                                // before (spin about contact normals, which no contact law damps)
+constexpr double translation_reheating_fraction = 1e-5;  // translational kinetic energy likewise; measured 7.6e-9 (7e-8 before), and
                                                          // 2.8e-6 after the neighbour-grid change reordered the sums (a
                                                          // late local rearrangement: one ball of the heap at ~3 m/s;
                                                          // spurious energy would show in the ledger drift instead)
