@@ -147,8 +147,7 @@ class ComposedContactModel final : public ContactModel {
     for (std::size_t old = 0; old < kept_flags.size() && old < walls_.count.size(); ++old)  // the wall contacts of removed balls end
       if (!kept_flags[old])
         for (std::size_t s = 0; s < walls_.count[old]; ++s)
-          pending_release_ += Law::released_energy(wall_history_[static_cast<std::size_t>(walls_.first_slot[old]) + s],
-                                                   coefficients_.ball_wall[static_cast<std::size_t>(particles.material[old])]);
+          pending_release_ += removed_wall_contact_energy(static_cast<std::size_t>(walls_.first_slot[old]) + s, old, particles);
     walls_ = std::move(table);
     wall_history_.swap(history);
   }
@@ -175,7 +174,7 @@ class ComposedContactModel final : public ContactModel {
       std::size_t kept = 0;
       for (std::size_t s = first; s < first + walls_.count[i]; ++s) {
         if (walls_.records[s].wall == wall) {
-          pending_release_ += Law::released_energy(wall_history_[s], coefficients_.ball_wall[static_cast<std::size_t>(particles.material[i])]);
+          pending_release_ += removed_wall_contact_energy(s, i, particles);
           continue;
         }
         walls_.records[first + kept] = walls_.records[s];
@@ -238,8 +237,33 @@ class ComposedContactModel final : public ContactModel {
       if (!touching_[k]) continue;
       const auto i = static_cast<std::size_t>(search.pair_first()[k]), j = static_cast<std::size_t>(search.pair_second()[k]);
       if (kept_flags[i] && kept_flags[j]) continue;
-      pending_release_ += Law::released_energy(history_[k], coefficients_.pair(particles.material[i], particles.material[j]));
+      const double distance = (particles.position[j] - particles.position[i]).norm();
+      const double radius_sum = particles.radius[i] + particles.radius[j];
+      pending_release_ += removed_contact_energy(history_[k], coefficients_.pair(particles.material[i], particles.material[j]),
+                                                 radius_sum - distance, particles.radius[i] * particles.radius[j] / radius_sum);
     }
+  }
+
+  // What a contact's springs hold when a removal ends it (a ball or a wall leaves while they
+  // touch), J: the normal spring's energy at the present overlap (between the step's drift and
+  // its forces; none if the bodies have parted since), and what the tangential and rolling springs
+  // hold, undamped ones too. Booked as spring_release: with the damped tangential spring's alone,
+  // a ball removed from a pressed Hertz pair left 1.3e-3 of the kinetic energy out, whatever dt.
+  static double removed_contact_energy(const History& history, const PairCoefficients& coefficients, double overlap,
+                                       double effective_radius) {
+    double energy = Law::held_spring_energy(history, coefficients, effective_radius);
+    if (overlap > 0.0) {
+      const ContactInput input{Vector3::UnitZ(), overlap, Vector3::Zero(), Vector3::Zero(), 0.0, effective_radius, &coefficients};
+      energy += Law::NormalPart::elastic_energy(input);
+    }
+    return energy;
+  }
+  // The same for ball i's wall contact in slot s (the record's closest point and normal give the overlap).
+  double removed_wall_contact_energy(std::size_t slot, std::size_t i, const Particles& particles) const {
+    const WallContactRecord& record = walls_.records[slot];
+    const double overlap = particles.radius[i] - (particles.position[i] - record.point).dot(record.normal);
+    return removed_contact_energy(wall_history_[slot], coefficients_.ball_wall[static_cast<std::size_t>(particles.material[i])], overlap,
+                                  particles.radius[i]);
   }
 
   // A new ball count (the first rebuild): no contacts and no slots yet.

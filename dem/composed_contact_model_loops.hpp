@@ -171,17 +171,18 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
   if (touching_counts_.size() < static_cast<std::size_t>(threads)) touching_counts_.resize(static_cast<std::size_t>(threads));
   const std::int32_t* first = search.pair_first().data();
   const std::int32_t* second = search.pair_second().data();
-  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, spring_release = 0, elastic = 0;
+  DissipationTally dissipation;
+  double elastic = 0;
   std::size_t contacts = 0;
-#pragma omp parallel num_threads(threads) reduction(+ : normal_damping, shear_damping, slip, rolling_slip, spring_release, elastic, contacts)
+#pragma omp parallel num_threads(threads) reduction(+ : dissipation, elastic, contacts)
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
     Vector3* force = thread == 0 ? p.force.data() : force_buffers_[thread].data();
     Vector3* torque = thread == 0 ? p.torque.data() : torque_buffers_[thread].data();
     const auto [begin, end] = detail::equal_block(pair_count, thread, team);
     std::int32_t* segment = touching_list_.data() + begin;
-    touching_counts_[thread] = exclusion_ ? list_touching_pairs<true>(begin, end, p, first, second, segment, spring_release)
-                                          : list_touching_pairs<false>(begin, end, p, first, second, segment, spring_release);
+    touching_counts_[thread] = exclusion_ ? list_touching_pairs<true>(begin, end, p, first, second, segment, dissipation.spring_release)
+                                          : list_touching_pairs<false>(begin, end, p, first, second, segment, dissipation.spring_release);
 #pragma omp barrier
     // This thread's share of the touching pairs, numbered across the segments of pass 1 in order.
     std::size_t touching_total = 0;
@@ -199,19 +200,12 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
       }
       numbered += count;
     }
-    normal_damping += local.normal_damping;
-    shear_damping += local.shear_damping;
-    slip += local.slip;
-    rolling_slip += local.rolling_slip;
+    dissipation += local;
   }
   // The buffers of threads 1.. are added into the particles ball by ball at
   // the start of compute_ball_wall's loop over the balls (one pass, not two).
   buffered_threads_ = threads;
-  tally.dissipation.normal_damping += normal_damping;
-  tally.dissipation.shear_damping += shear_damping;
-  tally.dissipation.slip += slip;
-  tally.dissipation.rolling_slip += rolling_slip;
-  tally.dissipation.spring_release += spring_release;
+  tally.dissipation += dissipation;
   tally.elastic_energy += elastic;
   tally.ball_ball_contacts += contacts;
 }
@@ -365,10 +359,10 @@ void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const Neighbou
                                                     double dt, bool measure_energy, const std::uint8_t* asleep, int threads,
                                                     WallLoopSums& sums) {
   const std::size_t n = p.size();
-  double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, spring_release = 0, elastic = 0;
+  DissipationTally dissipation;
+  double elastic = 0;
   std::size_t contacts = 0, overflow = 0, dropped = 0;
-#pragma omp parallel reduction(+ : normal_damping, shear_damping, slip, rolling_slip, spring_release, elastic, contacts, overflow, dropped) \
-    num_threads(threads)
+#pragma omp parallel reduction(+ : dissipation, elastic, contacts, overflow, dropped) num_threads(threads)
   {
     thread_local WallScratch work;  // kept from step to step: no allocation once warm
     WallLoopSums local;
@@ -398,17 +392,13 @@ void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const Neighbou
       if (i + ahead < n && walls_.slots_of(i + ahead) != 0) prefetch_wall_slots(i + ahead);
       ball_wall_if_any(i, p, search, walls, dt, measure_energy, asleep, work, local);
     }
-    normal_damping += local.dissipation.normal_damping;
-    shear_damping += local.dissipation.shear_damping;
-    slip += local.dissipation.slip;
-    rolling_slip += local.dissipation.rolling_slip;
-    spring_release += local.dissipation.spring_release;
+    dissipation += local.dissipation;
     elastic += local.elastic;
     contacts += local.contacts;
     overflow += local.overflow;
     dropped += local.dropped;
   }
-  sums.dissipation = {normal_damping, shear_damping, slip, rolling_slip, spring_release};
+  sums.dissipation = dissipation;
   sums.elastic = elastic;
   sums.contacts = contacts;
   sums.overflow = overflow;
@@ -434,11 +424,7 @@ void ComposedContactModel<Law>::compute_ball_wall(Particles& p, const NeighbourS
     throw std::runtime_error(std::to_string(sums.overflow) + " ball(s) touch more than " + std::to_string(K) +
                              " wall patches at once, the ones beyond the " + std::to_string(K) +
                              " deepest by more than 5 % of the radius; the wall mesh is degenerate or a ball is far inside it");
-  tally.dissipation.normal_damping += sums.dissipation.normal_damping;
-  tally.dissipation.shear_damping += sums.dissipation.shear_damping;
-  tally.dissipation.slip += sums.dissipation.slip;
-  tally.dissipation.rolling_slip += sums.dissipation.rolling_slip;
-  tally.dissipation.spring_release += sums.dissipation.spring_release;
+  tally.dissipation += sums.dissipation;
   tally.elastic_energy += sums.elastic;
   tally.ball_wall_contacts += sums.contacts;
   tally.dropped_wall_contacts += sums.dropped;

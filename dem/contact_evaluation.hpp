@@ -3,7 +3,8 @@
 // Coulomb slip (paper 2.4), optional rolling spring (PFC rrlinear). Every
 // joule the law removes is tallied by mechanism: the normal dashpot, the
 // shear dashpot while the contact sticks, slip (all of the tangential work
-// while it slides), rolling slip.
+// while it slides), rolling slip, and what the overlap-dependent stiffnesses
+// of Hertz contacts do to the springs' stored energy (stiffness_change).
 #pragma once
 
 #include "dem/contact_law.hpp"
@@ -28,9 +29,19 @@ struct ComposedLaw {
     double normal_dashpot = 0.0;              // N, along the normal (repulsive positive)
     void flip() { shear_dashpot = -shear_dashpot; }
   };
+  // The rolling spring's stiffness k_r = k_t R*^2 follows the overlap when k_t does (Mindlin's, or
+  // Hertz's normal stiffness when there is no tangential part): its state then keeps the last k_r,
+  // for the stiffness_change tally.
+  static constexpr bool rolling_stiffness_varies =
+      Rolling && (std::is_same_v<Tangential, MindlinTangential> || (!Tangential::enabled && std::is_same_v<Normal, HertzNormal>));
+  struct RollingState {
+    Vector3 value = Vector3::Zero();  // rolling moment on ball i, N m
+    double stiffness = 0.0;           // k_r at the last evaluation, N m / rad
+    void flip() { value = -value; }
+  };
   struct History {
     typename Tangential::State tangential{};
-    std::conditional_t<Rolling, VectorState, EmptyState> rolling_moment{};
+    std::conditional_t<Rolling, std::conditional_t<rolling_stiffness_varies, RollingState, VectorState>, EmptyState> rolling_moment{};
     std::conditional_t<Damped, LedgerState, EmptyState> ledger{};
     void flip() {
       tangential.flip();
@@ -45,6 +56,21 @@ struct ComposedLaw {
   static double released_energy(const History& h, const PairCoefficients& coefficients) {
     if constexpr (Damped && Tangential::enabled) return Tangential::released_energy(h.tangential, coefficients);
     else return 0.0;
+  }
+
+  // What the contact's tangential and rolling springs hold as they stand, at their last
+  // stiffnesses, J (any law): with the normal spring's energy, what a removal that ends the
+  // contact takes from the ledger's elastic energy.
+  static double held_spring_energy(const History& h, const PairCoefficients& coefficients, double effective_radius) {
+    double energy = 0.0;
+    if constexpr (Tangential::enabled) energy += Tangential::released_energy(h.tangential, coefficients);
+    if constexpr (Rolling) {
+      double stiffness = 0.0;  // k_r, N m / rad
+      if constexpr (rolling_stiffness_varies) stiffness = h.rolling_moment.stiffness;
+      else stiffness = (Tangential::enabled ? coefficients.shear_stiffness : coefficients.normal_stiffness) * effective_radius * effective_radius;
+      if (stiffness > 0.0) energy += h.rolling_moment.value.squaredNorm() / (2.0 * stiffness);
+    }
+    return energy;
   }
 
   static double tangential_stiffness(const ContactInput& c) {
@@ -78,7 +104,15 @@ struct ComposedLaw {
     if constexpr (!Tangential::enabled) return Vector3::Zero();
     else {
       rotate_into_plane(h.tangential.value, c.normal);
-      const Vector3 spring = Tangential::spring_force(h.tangential, c, tangential_velocity, dt);
+      // Mindlin's stiffness follows the overlap: its last force and energy, for the slip tally.
+      [[maybe_unused]] Vector3 held_force = Vector3::Zero();
+      [[maybe_unused]] double held_energy = 0.0;
+      if constexpr (Tangential::stiffness_varies) {
+        held_force = Tangential::held_force(h.tangential);
+        held_energy = Tangential::held_energy(h.tangential);
+      }
+      double stiffness_change = 0.0;  // J, what the new k_t took from the spring (Mindlin's), when it sticks
+      const Vector3 spring = Tangential::spring_force(h.tangential, c, tangential_velocity, dt, stiffness_change);
       Vector3 dashpot = Vector3::Zero();
       if constexpr (Damped) dashpot = -shear_dashpot(c, root_mass) * tangential_velocity;
       const double limit = c.coefficients->friction * std::max(normal, 0.0);
@@ -100,8 +134,12 @@ struct ComposedLaw {
         // damping, c |v_t|^2 dt exceeded the capped force's work once c |v_t| > mu F_n (a fast
         // slide), and the spring's share ran negative.
         const double k = Tangential::stiffness(c);
-        const Vector3 old_spring = spring + k * dt * tangential_velocity;  // before this step's increment
-        tally.slip += (spring - new_spring).dot(old_spring + new_spring) / (2.0 * k);
+        if constexpr (Tangential::stiffness_varies) {  // the same, with the spring's last force and energy at its last k_t
+          tally.slip -= 0.5 * (held_force + new_spring).dot(tangential_velocity) * dt + (new_spring.squaredNorm() / (2.0 * k) - held_energy);
+        } else {
+          const Vector3 old_spring = spring + k * dt * tangential_velocity;  // before this step's increment
+          tally.slip += (spring - new_spring).dot(old_spring + new_spring) / (2.0 * k);
+        }
         if constexpr (Damped) {
           tally.slip -= 0.5 * (h.ledger.shear_dashpot + dashpot).dot(tangential_velocity) * dt;  // the step's mean force
           h.ledger.shear_dashpot = dashpot;
@@ -113,6 +151,7 @@ struct ComposedLaw {
         tally.shear_damping -= 0.5 * (h.ledger.shear_dashpot + dashpot).dot(tangential_velocity) * dt;
         h.ledger.shear_dashpot = dashpot;
       }
+      if constexpr (Tangential::stiffness_varies) tally.stiffness_change += stiffness_change;
       return total;
     }
   }
@@ -124,6 +163,12 @@ struct ComposedLaw {
       rotate_into_plane(moment, c.normal);
       const Vector3 rolling_spin = c.relative_spin - c.relative_spin.dot(c.normal) * c.normal;
       const double stiffness = tangential_stiffness(c) * c.effective_radius * c.effective_radius;  // k_r = k_s R^2
+      double stiffness_change = 0.0;  // J: the new stiffness under the stored moment, as for Mindlin's spring
+      if constexpr (rolling_stiffness_varies) {
+        const double last = h.rolling_moment.stiffness;
+        if (last > 0.0) stiffness_change = 0.5 * moment.squaredNorm() * (1.0 / last - 1.0 / stiffness);
+        h.rolling_moment.stiffness = stiffness;
+      }
       moment -= stiffness * rolling_spin * dt;
       const double limit = c.coefficients->rolling_friction * c.effective_radius * std::max(normal, 0.0);
       const double magnitude_squared = moment.squaredNorm();
@@ -132,7 +177,10 @@ struct ComposedLaw {
         const double magnitude = std::sqrt(magnitude_squared);
         const Vector3 new_moment = magnitude > 0.0 ? Vector3(limit / magnitude * moment) : Vector3::Zero();
         tally.rolling_slip += (moment - new_moment).dot(old_moment + new_moment) / (2.0 * stiffness);
+        if constexpr (rolling_stiffness_varies) tally.rolling_slip += stiffness_change;  // slipping, the limit sets the moment
         moment = new_moment;
+      } else if constexpr (rolling_stiffness_varies) {
+        tally.stiffness_change += stiffness_change;
       }
       return moment;
     }

@@ -51,9 +51,30 @@ struct ContactOutput {
 // balls parted, a ball or a wall was removed). Capping spring and dashpot together (as LIGGGHTS
 // does) leaves c |v_t| - mu F_n in the spring of a fast slide, and that energy, dropped with the
 // contact's history, was missing from the ledger (4 % of the demo's energy).
+// stiffness_change: the no-slip Mindlin spring's stiffness k_t = 8 G* sqrt(R* delta), and with it
+// every rolling spring's k_r = k_t R*^2 under a Hertz contact, changes with the overlap while the
+// spring holds its displacement (Mindlin) or moment: the stored energy k_t |s|^2 / 2 (|M|^2 / (2 k_r))
+// then changes by what no force pays for, the normal force having no k_t'(delta) |s|^2 / 2 term (as
+// in LIGGGHTS). Signed: positive when the springs lose energy so (the overlap shrinking under a
+// loaded spring), negative when they gain it; zero for the linear laws. Booked here while the
+// spring sticks; while it slides, the Coulomb limit sets the spring and this change is part of
+// slip (rolling_slip), which keeps both columns finite as a damped Hertz contact parts mid-slide
+// (there the two parts grow without bound, in opposite senses, as dt goes to 0). Left out of the
+// ledger, two Hertz balls parting mid-slide left nine tenths of their kinetic energy unbooked.
 struct DissipationTally {
   double normal_damping = 0, shear_damping = 0, slip = 0, rolling_slip = 0, spring_release = 0;  // J
+  double stiffness_change = 0;                                                                 // J, signed
+  DissipationTally& operator+=(const DissipationTally& other) {
+    normal_damping += other.normal_damping;
+    shear_damping += other.shear_damping;
+    slip += other.slip;
+    rolling_slip += other.rolling_slip;
+    spring_release += other.spring_release;
+    stiffness_change += other.stiffness_change;
+    return *this;
+  }
 };
+#pragma omp declare reduction(+ : DissipationTally : omp_out += omp_in)
 
 struct EmptyState {
   void flip() {}
@@ -94,6 +115,7 @@ struct NoTangential {
   static constexpr const char* name = "none";
   using State = EmptyState;
   static constexpr bool enabled = false;
+  static constexpr bool stiffness_varies = false;
 };
 
 // Incremental shear force (PFC's linear model): rotated with the contact
@@ -103,7 +125,8 @@ struct CoulombSpring {
   using State = VectorState;  // shear force on ball i, N
   static constexpr bool enabled = true;
   static double stiffness(const ContactInput& c) { return c.coefficients->shear_stiffness; }
-  static Vector3 spring_force(State& s, const ContactInput& c, const Vector3& tangential_velocity, double dt) {
+  static constexpr bool stiffness_varies = false;
+  static Vector3 spring_force(State& s, const ContactInput& c, const Vector3& tangential_velocity, double dt, double& /*stiffness_change*/) {
     s.value -= stiffness(c) * tangential_velocity * dt;
     return s.value;
   }
@@ -127,11 +150,22 @@ struct MindlinTangential {
   };
   static constexpr bool enabled = true;
   static double stiffness(const ContactInput& c) { return 8.0 * c.coefficients->effective_shear * std::sqrt(c.effective_radius * c.overlap); }
-  static Vector3 spring_force(State& s, const ContactInput& c, const Vector3& tangential_velocity, double dt) {
+  static constexpr bool stiffness_varies = true;
+  // stiffness_change, J: what the step's change of k_t took from the spring's energy beyond the
+  // work of the step's mean force, -(F_old + F_new) . v_t dt / 2 - (E_new - E_old) with
+  // F = -k_t s and E = k_t |s|^2 / 2, which is (k_old - k_new) s_old . s_new / 2 while the spring
+  // sticks (nothing at a new contact, whose displacement is zero).
+  static Vector3 spring_force(State& s, const ContactInput& c, const Vector3& tangential_velocity, double dt, double& stiffness_change) {
+    const double k = stiffness(c);
+    const Vector3 held = s.value;
     s.value += tangential_velocity * dt;
-    s.stiffness = stiffness(c);
-    return -s.stiffness * s.value;
+    stiffness_change = 0.5 * (s.stiffness - k) * held.dot(s.value);
+    s.stiffness = k;
+    return -k * s.value;
   }
+  // The force and energy the spring holds as it stands (at its last stiffness).
+  static Vector3 held_force(const State& s) { return -s.stiffness * s.value; }
+  static double held_energy(const State& s) { return 0.5 * s.stiffness * s.value.squaredNorm(); }
   static void set_spring_force(State& s, const ContactInput& c, const Vector3& force) { s.value = -force / stiffness(c); }
   static double released_energy(const State& s, const PairCoefficients&) { return 0.5 * s.stiffness * s.value.squaredNorm(); }
   static double energy(const State& s, const ContactInput& c) { return 0.5 * stiffness(c) * s.value.squaredNorm(); }

@@ -100,11 +100,7 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_, sleep_ ? sleep_->asleep() : nullptr,
                      sleep_ ? sleep_->awake().size() : particles_.size());
   for (Effect* effect : pair_force_effects_) effect->add_pair_forces(particles_, time_, dt);
-  contact_dissipation_.normal_damping += tally_.dissipation.normal_damping;
-  contact_dissipation_.shear_damping += tally_.dissipation.shear_damping;
-  contact_dissipation_.slip += tally_.dissipation.slip;
-  contact_dissipation_.rolling_slip += tally_.dissipation.rolling_slip;
-  contact_dissipation_.spring_release += tally_.dissipation.spring_release;
+  contact_dissipation_ += tally_.dissipation;
   if (measure_energy) last_elastic_ = tally_.elastic_energy;
   dropped_wall_contacts_ += tally_.dropped_wall_contacts;
   const ActiveBalls balls = active_balls();
@@ -463,6 +459,7 @@ EnergyReport Simulation::energy() const {
   report.dissipated["slip"] = contact_dissipation_.slip;
   report.dissipated["rolling_slip"] = contact_dissipation_.rolling_slip;
   report.dissipated["spring_release"] = contact_dissipation_.spring_release;
+  report.dissipated["stiffness_change"] = contact_dissipation_.stiffness_change;
   if (sleep_) report.dissipated["sleep"] = sleep_->dissipated_energy();
   report.removed = removed_energy_;
   return report;

@@ -120,9 +120,9 @@ TEST_CASE("a damped contact that ends while sliding releases its spring's energy
   // together): about twice the ball's kinetic energy here. Ended mid-slide four ways, the contact's
   // history is dropped, and what its spring held is booked as spring_release; for the linear
   // spring (its force the state) and for Mindlin's (its displacement, with the last stiffness).
-  // Mindlin's only on the floor, at a steady overlap: where the overlap changes, so does k_t, and
-  // the ledger does not book what that does to the energy of a spring this loaded (two Hertz balls
-  // parting mid-slide leave nine tenths of KE0 out).
+  // Where the overlap changes, so does Mindlin's k_t, and with it the energy of a spring this
+  // loaded: booked as stiffness_change (two Hertz balls parting mid-slide left nine tenths of KE0
+  // out of the ledger without it).
   const double mass = sphere_mass(radius, density), v0 = 3.0, kinetic = 0.5 * mass * v0 * v0;
   ContactSetup linear = linear_setup(1e7, 0.3);
   linear.viscous_damping = true;
@@ -140,7 +140,6 @@ TEST_CASE("a damped contact that ends while sliding releases its spring's energy
   for (const bool is_linear : {true, false}) {
   for (const Ending ending : {Ending::wall_removed, Ending::ball_on_wall_removed, Ending::balls_part, Ending::ball_of_pair_removed}) {
     const bool on_wall = ending == Ending::wall_removed || ending == Ending::ball_on_wall_removed;
-    if (!is_linear && !on_wall) continue;
     const ContactSetup& setup = is_linear ? linear : hertz;
     const double overlap = is_linear ? mass * 9.81 / 1e7 : hertz_overlap;
     Particles particles;
@@ -156,10 +155,11 @@ TEST_CASE("a damped contact that ends while sliding releases its spring's energy
     Simulation sim(std::move(particles), std::move(walls), setup, effects_of(on_wall ? gravity() : nullptr), SimulationSettings{});
     const double initial = sim.energy().total();
     double released_before_end = 0.0;
+    const double removal_time = is_linear ? 0.01 : 0.003;  // s, mid-slide: the stiffer Hertz pair parts after about 9 ms
     bool removal_asked = false;
     const auto steps = static_cast<std::uint64_t>(0.2 / sim.time_step());
     for (std::uint64_t s = 0; s < steps; ++s) {
-      if (!removal_asked && sim.time() >= 0.01 &&
+      if (!removal_asked && sim.time() >= removal_time &&
           (ending == Ending::ball_on_wall_removed || ending == Ending::ball_of_pair_removed)) {
         released_before_end = sim.energy().dissipated.at("spring_release");
         sim.remove_balls({on_wall ? 0 : 1}, "test");
@@ -172,15 +172,21 @@ TEST_CASE("a damped contact that ends while sliding releases its spring's energy
     INFO(law << ", ending " << static_cast<int>(ending) << ": spring_release " << e.dissipated.at("spring_release")
              << " J (before the end " << released_before_end << " J), ledger error " << e.total() - initial << " J of " << kinetic << " J");
     TALUS_REPORT("contact ended mid-slide, " << law << ", way " << static_cast<int>(ending) << ": spring_release "
-                                             << e.dissipated.at("spring_release") / kinetic << " KE0, ledger error "
+                                             << e.dissipated.at("spring_release") / kinetic << " KE0, stiffness_change "
+                                             << e.dissipated.at("stiffness_change") / kinetic << " KE0, ledger error "
                                              << (e.total() - initial) / kinetic << " KE0");
+    if (is_linear) CHECK(e.dissipated.at("stiffness_change") == 0.0);
     CHECK(released_before_end == 0.0);
     CHECK(e.dissipated.at("spring_release") > 0.1 * kinetic);  // left out, the ledger would be off by this much
     // A wall or ball removed mid-slide goes between the step's first half-kick and its forces: the
-    // contact's last force (mu m g) acted for that half step with its work never booked, at most
-    // mu m g v0 dt / 2 (measured 2.7e-3 and 2.9e-3 of KE0; the spring's release 1.3 and 1.8 KE0). Two
-    // balls parting unload the contact to nothing first: 1e-4 (measured 4e-5 and 6e-5).
-    const double tolerance = on_wall ? 2.0 * 0.3 * mass * 9.81 * v0 * sim.time_step() : 1e-4 * kinetic;
+    // contact's last forces acted for that half step with their work never booked, about
+    // mu F_n v0 dt / 2, F_n = m g on the floor and the initial press of the pair (measured, of KE0:
+    // linear 1.2e-3, 1.4e-3, 5e-5, Hertz 3.2e-4, 3.8e-4, 5.1e-4, falling as dt; the releases 0.7-1.8 KE0,
+    // the normal springs' share included: without it, 1.3e-3 of KE0 whatever dt). Two balls parting
+    // unload the contact to nothing first: 1e-4 (measured 4e-5 and 6e-5).
+    const double press = is_linear ? 1e7 * 1e-3 : 4.0 / 3.0 * e_star * std::sqrt(0.5 * radius) * std::pow(1e-3, 1.5);  // N, the pair's at t = 0
+    const double pressing_force = on_wall ? mass * 9.81 : press;
+    const double tolerance = ending == Ending::balls_part ? 1e-4 * kinetic : 2.0 * 0.3 * pressing_force * v0 * sim.time_step();
     CHECK(std::abs(e.total() - initial) < tolerance);
   }
   }

@@ -12,12 +12,15 @@
 // rolling parts act too:
 //  - every entry rebounds; undamped ones with normal e = 1 within 1e-3 (the
 //    normal force does not depend on the tangential part);
-//  - the ledger closes within 2e-3 for the linear laws (constant spring
-//    stiffnesses; the slip tallies are first order in dt) and within 1e-2
-//    for the Hertz laws: their Mindlin and rolling springs have a stiffness
-//    that varies with the overlap, so the stored energy F^2 / (2 k) is not the
-//    work done on them (path dependence of the no-slip Mindlin spring; about
-//    5e-3 of the kinetic energy, not converging with dt - reported).
+//  - the ledger closes within 5e-4 for every law (2.2e-4 the worst measured,
+//    linear+none+viscous_damping; the dashpot tallies are first order in dt).
+//    The Hertz laws' Mindlin and rolling springs have a stiffness that varies
+//    with the overlap, so their stored energy changes without work: booked as
+//    stiffness_change while they stick and as slip while they slide, and
+//    Mindlin's slip tally takes the spring's last force at its last stiffness.
+//    Before, hertz+mindlin+rolling_spring left 6.1e-3 of the kinetic energy
+//    out, not converging with dt (the bound was 1e-2); now 3e-6.
+#include "test_hard_support.hpp"
 #include "test_verification_common.hpp"
 
 #include "dem/contact_model.hpp"
@@ -91,7 +94,7 @@ TEST_CASE("verification: every registered contact law: normal drop rebounds, und
     INFO("contact law " << name);
     const Impact b = impact(entry, {0, 0, -2.0}, Vector3::Zero());
     INFO("normal restitution " << b.normal_restitution << ", ledger error " << b.ledger_error);
-    UNSCOPED_INFO("registry drop " << name << " e=" << b.normal_restitution << " ledger=" << b.ledger_error);
+    TALUS_REPORT("registry drop " << name << ": e " << b.normal_restitution << ", ledger error " << b.ledger_error << " KE0");
     CHECK(b.model_name == name);
     REQUIRE(b.separated);
     CHECK(b.normal_restitution > 0.0);  // rebounds upward
@@ -107,7 +110,7 @@ TEST_CASE("verification: every registered contact law: normal drop rebounds, und
   }
 }
 
-TEST_CASE("verification: every registered contact law: oblique spinning impact rebounds and closes its energy ledger (2e-3 linear, 1e-2 Hertz)",
+TEST_CASE("verification: every registered contact law: oblique spinning impact rebounds and closes its energy ledger within 5e-4",
           "[verification][fast]") {
   const SerialScope serial;
   for (const ContactModelEntry& entry : contact_model_registry()) {
@@ -118,7 +121,8 @@ TEST_CASE("verification: every registered contact law: oblique spinning impact r
                                << b.report.dissipated.at("normal_damping") << " J, shear damping "
                                << b.report.dissipated.at("shear_damping") << " J, slip " << b.report.dissipated.at("slip")
                                << " J, rolling slip " << b.report.dissipated.at("rolling_slip") << " J");
-    UNSCOPED_INFO("registry oblique " << name << " e_n=" << b.normal_restitution << " ledger=" << b.ledger_error);
+    TALUS_REPORT("registry oblique " << name << ": e_n " << b.normal_restitution << ", ledger error " << b.ledger_error
+                                     << " KE0, stiffness_change " << b.report.dissipated.at("stiffness_change") << " J");
     REQUIRE(b.separated);
     CHECK(b.normal_restitution > 0.0);
     if (entry.viscous_damping) CHECK(b.normal_restitution < 0.95);
@@ -127,6 +131,12 @@ TEST_CASE("verification: every registered contact law: oblique spinning impact r
       CHECK(b.report.dissipated.at("normal_damping") == 0.0);
       CHECK(b.report.dissipated.at("shear_damping") == 0.0);
     }
-    CHECK(b.ledger_error < (entry.normal_law == "linear" ? 2e-3 : 1e-2));
+    CHECK(b.ledger_error < 5e-4);
+    // Only where a stiffness follows the overlap; Mindlin's spring sticks for part of the impact,
+    // and there the column is what closes the ledger (a rolling spring that slips throughout, as
+    // hertz+none+rolling_spring's, books it all as rolling slip).
+    const bool stiffness_varies = entry.tangential_law == "mindlin" || (entry.normal_law == "hertz" && entry.rolling_spring);
+    if (!stiffness_varies) CHECK(b.report.dissipated.at("stiffness_change") == 0.0);
+    if (entry.tangential_law == "mindlin") CHECK(b.report.dissipated.at("stiffness_change") != 0.0);
   }
 }
