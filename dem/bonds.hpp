@@ -118,6 +118,7 @@ class BondEffect : public Effect, public PairExclusion {
 
   std::int32_t entry_of(std::int64_t id_a, std::int64_t id_b) const override;
   const std::uint8_t* excluded() const override { return intact_.data(); }
+  BallLinks ball_links() const override { return {index_a_.data(), index_b_.data(), intact_.data(), index_a_.size()}; }
   std::uint64_t version() const override { return version_; }
 
   const BondSettings& settings() const { return settings_; }

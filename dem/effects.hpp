@@ -64,6 +64,8 @@ class Effect {
   virtual void add_pair_forces(Particles&, double /*time*/, double /*dt*/) {}
   // Pairs whose contact the contact model must skip (an intact contact bond carries them), or nullptr.
   virtual const PairExclusion* pair_exclusion() const { return nullptr; }
+  // Pairs of balls this effect holds together (bonds), which sleep and wake together.
+  virtual BallLinks ball_links() const { return {}; }
   // The stable step with this effect's springs, given the contacts' step (s).
   virtual double limit_time_step(double contact_step, const Particles&) const { return contact_step; }
   virtual double elastic_energy(const Particles&) const { return 0.0; }  // J stored in the effect's springs

@@ -57,4 +57,14 @@ struct Particles {
 
 double sphere_mass(double radius, double density);
 
+// Pairs of balls held together (intact bonds): a sleeping ball's linked partners sleep and wake
+// with it (dem/sleeping.hpp). The balls' current indices, and a flag per link (nullptr: every
+// link holds).
+struct BallLinks {
+  const std::int32_t* first = nullptr;
+  const std::int32_t* second = nullptr;
+  const std::uint8_t* holds = nullptr;
+  std::size_t count = 0;
+};
+
 }  // namespace talus::dem

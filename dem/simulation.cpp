@@ -316,7 +316,7 @@ void Simulation::step(bool measure_energy) {
     for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
   }
   ++steps_;
-  if (sleep_ && sleep_->update(particles_, search_, contacts_->pair_touching(), dt_, steps_)) repartition_pairs();
+  if (sleep_ && sleep_->update(particles_, search_, contacts_->pair_touching(), ball_links(), dt_, steps_)) repartition_pairs();
   if (!after_step_effects_.empty()) run_after_step_effects();
 }
 
@@ -425,6 +425,14 @@ void Simulation::repartition_pairs() {
   search_.repartition(sleep_->asleep());
   contacts_->on_rebuild(particles_, search_);
   sleep_->on_rebuild(search_, contacts_->pair_touching());
+}
+
+// The effects' links between balls (bonds), for the sleep control; no allocation once grown.
+std::span<const BallLinks> Simulation::ball_links() {
+  links_.clear();
+  for (const auto& effect : effects_)
+    if (const BallLinks links = effect->ball_links(); links.count > 0) links_.push_back(links);
+  return links_;
 }
 
 ActiveBalls Simulation::active_balls() const {

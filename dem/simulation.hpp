@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -111,6 +112,7 @@ class Simulation {
   void second_half_step();
   void rebuild();
   void repartition_pairs();  // after sleep or wake events (sleeping only)
+  std::span<const BallLinks> ball_links();  // the effects' links (bonds), gathered for the sleep control
   // Reorders the balls (kept: old indices in their new order, fewer when balls are removed) and
   // every per-ball column of the contacts, the search, the sleep control and the effects with them.
   void permute_balls(const std::vector<std::int32_t>& kept);
@@ -130,6 +132,7 @@ class Simulation {
   SimulationSettings settings_;
   NeighbourSearch search_;
   std::unique_ptr<SleepControl> sleep_;  // only when settings_.sleep is given
+  std::vector<BallLinks> links_;         // ball_links()' list, kept
   double critical_dt_ = 0, dt_ = 0, time_ = 0;
   std::uint64_t steps_ = 0;
   bool rebuild_requested_ = false;

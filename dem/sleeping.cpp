@@ -83,11 +83,87 @@ void SleepControl::on_permute(const std::vector<std::int32_t>& kept) {
   boundary_touching_.clear();
 }
 
-bool SleepControl::fall_asleep_quiet_balls(Particles& particles) {
+// Each ball's linked balls, over the links that hold, as compressed rows:
+// link_neighbours_[link_offsets_[i], link_offsets_[i + 1]).
+void SleepControl::list_link_neighbours(std::span<const BallLinks> links) {
+  const std::size_t n = asleep_.size();
+  const auto each_link = [&](auto visit) {
+    for (const BallLinks& set : links)
+      for (std::size_t k = 0; k < set.count; ++k) {
+        if (set.holds && !set.holds[k]) continue;
+        const auto a = static_cast<std::size_t>(set.first[k]), b = static_cast<std::size_t>(set.second[k]);
+        if (a < n && b < n && a != b) visit(a, b);
+      }
+  };
+  link_offsets_.assign(n + 1, 0);
+  each_link([&](std::size_t a, std::size_t b) { ++link_offsets_[a + 1], ++link_offsets_[b + 1]; });
+  for (std::size_t i = 0; i < n; ++i) link_offsets_[i + 1] += link_offsets_[i];
+  link_neighbours_.resize(static_cast<std::size_t>(link_offsets_[n]));
+  queue_.assign(link_offsets_.begin(), link_offsets_.end() - 1);  // each row's next free place
+  each_link([&](std::size_t a, std::size_t b) {
+    link_neighbours_[static_cast<std::size_t>(queue_[a]++)] = static_cast<std::int32_t>(b);
+    link_neighbours_[static_cast<std::size_t>(queue_[b]++)] = static_cast<std::int32_t>(a);
+  });
+}
+
+// Marks in `reached` every passable ball linked, directly or through other passable balls, to a
+// ball marked already (a breadth-first flood over list_link_neighbours' rows).
+void SleepControl::spread(std::vector<std::uint8_t>& reached, const std::vector<std::uint8_t>& passable) {
+  queue_.clear();
+  for (std::size_t i = 0; i < reached.size(); ++i)
+    if (reached[i] && link_offsets_[i + 1] > link_offsets_[i]) queue_.push_back(static_cast<std::int32_t>(i));
+  for (std::size_t head = 0; head < queue_.size(); ++head) {
+    const auto i = static_cast<std::size_t>(queue_[head]);
+    for (auto k = static_cast<std::size_t>(link_offsets_[i]); k < static_cast<std::size_t>(link_offsets_[i + 1]); ++k) {
+      const auto j = static_cast<std::size_t>(link_neighbours_[k]);
+      if (reached[j] || !passable[j]) continue;
+      reached[j] = 1;
+      queue_.push_back(static_cast<std::int32_t>(j));
+    }
+  }
+}
+
+// A sleeper linked to an awake ball wakes, and so, through their links, do the sleepers linked to
+// it: the wake spreads through the whole linked group. True when any woke.
+bool SleepControl::wake_linked_sleepers(Particles& particles, std::span<const BallLinks> links) {
+  bool mixed = false;  // a link between a sleeper and an awake ball (most steps: none, and one pass over the links)
+  for (const BallLinks& set : links)
+    for (std::size_t k = 0; k < set.count && !mixed; ++k)
+      mixed = (!set.holds || set.holds[k]) && asleep_[static_cast<std::size_t>(set.first[k])] != asleep_[static_cast<std::size_t>(set.second[k])];
+  if (!mixed) return false;
+  list_link_neighbours(links);
+  reached_.resize(asleep_.size());
+  passable_.resize(asleep_.size());
+  for (std::size_t i = 0; i < asleep_.size(); ++i) {
+    reached_[i] = !asleep_[i];
+    passable_[i] = asleep_[i];
+  }
+  spread(reached_, passable_);
+  bool any = false;
+  for (std::size_t i = 0; i < asleep_.size(); ++i)
+    if (asleep_[i] && reached_[i]) wake(i, particles), any = true;
+  return any;
+}
+
+bool SleepControl::fall_asleep_quiet_balls(Particles& particles, std::span<const BallLinks> links) {
+  // With links, a quiet ball stays awake while a ball linked to it (directly or through other
+  // quiet balls) is awake and not quiet: reached_ marks those it must wait for.
+  const bool linked = !links.empty();
+  if (linked) {
+    list_link_neighbours(links);
+    reached_.resize(asleep_.size());
+    passable_.resize(asleep_.size());
+    for (std::size_t i = 0; i < asleep_.size(); ++i) {
+      passable_[i] = !asleep_[i] && quiet_time_[i] >= settings_.time;  // would fall asleep now
+      reached_[i] = !asleep_[i] && !passable_[i];                        // stays awake
+    }
+    spread(reached_, passable_);
+  }
   bool any = false;
   for (const std::int32_t index : awake_) {
     const auto i = static_cast<std::size_t>(index);
     if (asleep_[i] || quiet_time_[i] < settings_.time) continue;
+    if (linked && reached_[i]) continue;
     dissipated_ += 0.5 * particles.mass[i] * particles.velocity[i].squaredNorm() +
                    0.5 / particles.inverse_inertia[i] * particles.spin[i].squaredNorm();
     particles.velocity[i].setZero();
@@ -100,7 +176,7 @@ bool SleepControl::fall_asleep_quiet_balls(Particles& particles) {
 }
 
 bool SleepControl::update(Particles& particles, const NeighbourSearch& search, const std::vector<std::uint8_t>& touching,
-                          double dt, std::uint64_t step) {
+                          std::span<const BallLinks> links, double dt, std::uint64_t step) {
   if (check_period_steps_ == 0) check_period_steps_ = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(0.2 * settings_.time / dt)));
   bool changed = changed_;
   changed_ = false;
@@ -121,12 +197,13 @@ bool SleepControl::update(Particles& particles, const NeighbourSearch& search, c
       changed = true;
     }
   }
+  if (!links.empty()) changed = wake_linked_sleepers(particles, links) || changed;
   for (const std::int32_t index : awake_) {
     const auto i = static_cast<std::size_t>(index);
     const bool quiet = particles.velocity[i].squaredNorm() < quiet_squared && rim_squared(i) < quiet_squared;
     quiet_time_[i] = quiet ? quiet_time_[i] + dt : 0.0;
   }
-  if (step % check_period_steps_ == 0) changed = fall_asleep_quiet_balls(particles) || changed;
+  if (step % check_period_steps_ == 0) changed = fall_asleep_quiet_balls(particles, links) || changed;
   if (changed) rebuild_awake_list();
   return changed;
 }

@@ -12,7 +12,13 @@
 // A sleeper wakes when something touches it: a contact with an awake ball
 // begins or ends, an awake ball touching it moves faster than the wake
 // speed, a ball touching it is removed (it entered the water or left the
-// domain), or a wall is removed. Wake-ups take effect at once; falling
+// domain), or a wall is removed. Balls held together (intact bonds, an
+// effect's ball_links) sleep and wake as one, as constraint islands do in
+// rigid-body engines: a quiet ball falls asleep only with every ball linked
+// to it, directly or through others, and a wake spreads along the links.
+// (A sleeper bonded to an awake ball was an anchor: the awake one pulled on
+// a ball that did not follow, and could stretch the bond until it broke.)
+// Wake-ups take effect at once; falling
 // asleep is checked every fifth of the sleep time (a ball sleeps after
 // being quiet for between 1 and 1.2 times the sleep time), because each
 // change of the sleepers re-partitions the pair lists.
@@ -66,15 +72,19 @@ class SleepControl {
   // check period) falling asleep. True when the set of sleepers changed:
   // the neighbour lists must then be rebuilt (re-partitioned) before the
   // next force computation.
-  bool update(Particles& particles, const NeighbourSearch& search, const std::vector<std::uint8_t>& touching, double dt,
-              std::uint64_t step);
+  // Links: the balls held together (bonds), which sleep and wake as one.
+  bool update(Particles& particles, const NeighbourSearch& search, const std::vector<std::uint8_t>& touching,
+              std::span<const BallLinks> links, double dt, std::uint64_t step);
 
   void save_state(StateArchive& archive) const;
   void restore_state(const StateArchive& archive);
 
  private:
   void wake(std::size_t ball, Particles& particles);
-  bool fall_asleep_quiet_balls(Particles& particles);
+  bool fall_asleep_quiet_balls(Particles& particles, std::span<const BallLinks> links);
+  bool wake_linked_sleepers(Particles& particles, std::span<const BallLinks> links);
+  void list_link_neighbours(std::span<const BallLinks> links);
+  void spread(std::vector<std::uint8_t>& reached, const std::vector<std::uint8_t>& passable);
   void rebuild_awake_list();
 
   SleepSettings settings_;
@@ -87,6 +97,9 @@ class SleepControl {
   double dissipated_ = 0.0;
   std::uint64_t wake_count_ = 0, sleep_count_ = 0;
   bool changed_ = false;  // wakes since the last update (removals, walls)
+  // Scratch of the link rules, kept: each ball's linked balls (compressed rows), a flood's queue and marks.
+  std::vector<std::int32_t> link_offsets_, link_neighbours_, queue_;
+  std::vector<std::uint8_t> reached_, passable_;
 };
 
 }  // namespace talus::dem
