@@ -4,9 +4,11 @@
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/config_schema.hpp"
+#include "pipeline/run_interruption.hpp"
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 #include <spawn.h>
 #include <spdlog/spdlog.h>
@@ -16,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <map>
 #include <set>
@@ -94,11 +97,29 @@ void write_scenario_index(const std::filesystem::path& run_directory, const std:
   write_file_atomically(run_directory / "scenarios.json", j.dump(2) + "\n");
 }
 
-// Waits for one of the scenario processes to end; records its exit code.
-void reap_one(std::vector<ScenarioProcess>& processes) {
+// An interrupt of the parent (Ctrl-C, SIGTERM from `kill`, a batch system or `timeout`) goes on to
+// the running scenarios as SIGTERM: each writes its checkpoint and exits with 143. SIGTERM, not a
+// second SIGINT, because a terminal's Ctrl-C reaches them too, and a second SIGINT ends a run at
+// once, without its checkpoint (a repeated SIGTERM is ignored).
+void pass_on_interrupt(const std::vector<ScenarioProcess>& processes) {
+  for (const auto& p : processes)
+    if (p.pid > 0 && p.exit_code < 0) kill(p.pid, SIGTERM);
+}
+
+// Waits for one of the scenario processes to end; records its exit code. Polls (every 50 ms), so
+// that an interrupt arriving at any moment is passed on (once: `passed_on`).
+void reap_one(std::vector<ScenarioProcess>& processes, bool& passed_on) {
   while (true) {
+    if (interrupt_signal() != 0 && !passed_on) {
+      pass_on_interrupt(processes);
+      passed_on = true;
+    }
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid == 0 || (pid < 0 && errno == EINTR)) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      continue;
+    }
     if (pid < 0) throw std::runtime_error(fmt::format("waiting for the scenario processes: {}", std::strerror(errno)));
     for (auto& p : processes) {
       if (p.pid != pid || p.exit_code >= 0) continue;
@@ -109,6 +130,19 @@ void reap_one(std::vector<ScenarioProcess>& processes) {
       return;
     }
   }
+}
+
+// After an interrupt: which scenarios were stopped (with a checkpoint) and which never started; 128 + signal.
+int report_interrupt(const std::filesystem::path& run_directory, const std::vector<ScenarioProcess>& processes, int signal_number) {
+  std::vector<std::string> stopped, not_started;
+  for (const auto& p : processes) {
+    if (p.pid < 0) not_started.push_back(p.name);
+    else if (p.exit_code == 128 + SIGTERM || p.exit_code == 128 + SIGINT) stopped.push_back(p.name);
+  }
+  spdlog::warn("interrupted by signal {}: stopped with a checkpoint: {} (continue each with: talus run --resume {}/NAME); not started: {}",
+               signal_number, stopped.empty() ? "none" : fmt::format("{}", fmt::join(stopped, ", ")), run_directory.string(),
+               not_started.empty() ? "none" : fmt::format("{} (run each with --scenario NAME)", fmt::join(not_started, ", ")));
+  return 128 + signal_number;
 }
 
 }  // namespace
@@ -137,20 +171,27 @@ int run_scenarios(const ScenarioRunRequest& request) {
     process.directory = request.run_directory / name;
     processes.push_back(std::move(process));
   }
+  struct InterruptScope {  // the handlers only while the scenarios run
+    InterruptScope() { install_interrupt_handlers(); }
+    ~InterruptScope() { restore_interrupt_handlers(); }
+  } interrupt_scope;
+  bool passed_on = false;
   std::size_t running = 0;
   for (auto& process : processes) {
     if (running == static_cast<std::size_t>(parallel.jobs)) {
-      reap_one(processes);
+      reap_one(processes, passed_on);
       --running;
     }
+    if (interrupt_signal() != 0) break;  // no scenario starts after an interrupt
     std::filesystem::create_directories(process.directory);
     process.start = Clock::now();
     process.pid = spawn(executable, child_arguments(request, process, parallel.threads), process.directory / "console.log");
     spdlog::info("scenario '{}': started (process {})", process.name, process.pid);
     ++running;
   }
-  for (; running > 0; --running) reap_one(processes);
+  for (; running > 0; --running) reap_one(processes, passed_on);
   write_scenario_index(request.run_directory, processes);
+  if (const int signal_number = interrupt_signal()) return report_interrupt(request.run_directory, processes, signal_number);
   bool only_bad_input = true, all_ok = true;
   for (const auto& p : processes) {
     all_ok = all_ok && p.exit_code == 0;

@@ -1,7 +1,8 @@
 // [[scenario]] entries: expansion of sweeps into named runs, overrides checked
 // like the file (an unknown key names its own line), and `talus run` running
 // every scenario in its own process and subdirectory with an exit status
-// that reflects failures.
+// that reflects failures; SIGTERM to that parent stops each running scenario
+// with its checkpoint and starts no other.
 #include "pipeline/config.hpp"
 #include "pipeline/scenario_runner.hpp"
 #include "test_support.hpp"
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -155,4 +157,40 @@ TEST_CASE("scenario parallelism fills the cores", "[fast][scenario]") {
   CHECK(scenario_parallelism(5, 16, 0, 0).jobs == 5);
   CHECK(scenario_parallelism(3, 2, 2, 0).jobs == 1);
   CHECK(scenario_parallelism(3, 2, 1, 3).jobs == 3);
+}
+
+TEST_CASE("SIGTERM to the parent of a scenario run reaches the running scenario, which writes its checkpoint; none starts after it", "[fast][scenario][checkpoint]") {
+  ScratchDirectory scratch;
+  std::ifstream gate(std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml");
+  std::stringstream gate_text;
+  gate_text << gate.rdbuf();
+  const auto scene_file = scratch.write("two.toml", gate_text.str() + "\n[[scenario]]\nname = \"first\"\n\n[[scenario]]\nname = \"second\"\n");
+  const auto runs = scratch.path() / "runs", log = scratch.path() / "parent.log", status = scratch.path() / "status";
+  // One scenario at a time, each far longer (1000 s simulated) than the test: "first" runs and
+  // "second" waits. The signal goes to the parent alone (as `kill PID` or a batch system sends it),
+  // once "first" is stepping; `timeout` ends everything if the signal were never passed on.
+  std::string command = "timeout 120 sh -c \"'";
+  command.append(TALUS_EXECUTABLE).append("' run '").append(scene_file.string()).append("' -o '").append(runs.string());
+  command.append("' --jobs 1 --threads 1 --set time.duration=1000 --set stop.when_settled=false > '").append(log.string());
+  command.append("' 2>&1 & pid=\\$!; while [ ! -e '").append((runs / "first" / "energy.csv.partial").string());
+  command.append("' ]; do sleep 0.05; done; sleep 0.5; kill -TERM \\$pid; wait \\$pid; echo \\$? > '").append(status.string()).append("'\"");
+  const int outcome = std::system(command.c_str());
+  std::system(("pkill -KILL -f '" + runs.string() + "' > /dev/null 2>&1").c_str());  // nothing left running, whatever happened
+  std::ifstream parent_log(log);
+  std::stringstream parent_output;
+  parent_output << parent_log.rdbuf();
+  INFO(parent_output.str());
+  REQUIRE(outcome == 0);
+  std::ifstream status_file(status);
+  int parent_status = -1;
+  status_file >> parent_status;
+  CHECK(parent_status == 143);  // 128 + SIGTERM, as a single run's
+  CHECK(std::filesystem::exists(runs / "first" / "checkpoint.h5"));
+  CHECK_FALSE(std::filesystem::exists(runs / "first" / "summary.json"));
+  CHECK_FALSE(std::filesystem::exists(runs / "second"));
+  const auto index = read_json(runs / "scenarios.json");
+  REQUIRE(index.size() == 2);
+  CHECK(index[0]["exit_code"] == 143);
+  CHECK(index[1]["exit_code"] == -1);  // never started
+  CHECK_THAT(parent_output.str(), ContainsSubstring("stopped with a checkpoint: first") && ContainsSubstring("not started: second"));
 }
