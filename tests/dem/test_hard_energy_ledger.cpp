@@ -207,3 +207,60 @@ TEST_CASE("the rolling spring's slip tally closes the ledger of a ball rolling t
   CHECK(s.rolling_slip + s.slip < 1.001 * kinetic);
   CHECK(std::abs(s.error) < 1e-3 * kinetic);
 }
+
+TEST_CASE("a heap of Hertz-Mindlin balls poured into a box closes its energy ledger", "[fast][hard]") {
+  // 64 balls (r 0.1-0.15 m) dropped from a loose lattice into a 1.4 m box, every part of the Hertz
+  // law on (Mindlin spring, dashpots, rolling spring): thousands of contacts begin, stick, slide,
+  // roll and part while the overlaps, and with them k_t and k_r, change. At safety factor 0.05 the
+  // ledger holds to 7.6e-4 of the released energy (the integration's error at the impacts, first
+  // order in dt as the dashpot tallies are: 6.3e-3 at the default 0.2, 1.2e-4 at 0.0125, and the
+  // same heap without the tangential spring 1.4e-2, 1.9e-3, 2.5e-4: the Hertz impacts, not the
+  // Mindlin spring). How the total splits between slip, shear damping and stiffness_change still
+  // moves with dt (capped together, a sliding contact's spring holds c |v_t| - mu F_n, which the
+  // overlap's changes then load or unload); only the total is checked.
+  ContactSetup setup = linear_setup(1e7, 0.5);
+  setup.normal_law = "hertz";
+  setup.tangential_law = "mindlin";
+  setup.viscous_damping = true;
+  setup.rolling_spring = true;
+  for (auto* family : {&setup.ball_ball, &setup.ball_wall}) {
+    family->youngs_modulus = 1e8;
+    family->poisson_ratio = 0.25;
+    family->normal_damping_ratio = family->shear_damping_ratio = 0.2;
+    family->rolling_friction = 0.05;
+  }
+  Particles particles;
+  std::uint64_t seed = 7;
+  const auto unit = [&seed] { seed = seed * 6364136223846793005ULL + 1442695040888963407ULL; return static_cast<double>(seed >> 11) * 0x1.0p-53; };
+  for (int k = 0; k < 4; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 4; ++i)
+        particles.add(ball({0.2 + 0.33 * i, 0.2 + 0.33 * j, 0.2 + 0.35 * k}, 0.1 + 0.05 * unit(), {unit() - 0.5, unit() - 0.5, 0},
+                           Vector3::Zero(), density));
+  std::vector<Wall> walls{make_plane_wall("floor", {0, 0, 0}, {0, 0, 1}), make_plane_wall("west", {0, 0, 0}, {1, 0, 0}),
+                          make_plane_wall("east", {1.4, 0, 0}, {-1, 0, 0}), make_plane_wall("south", {0, 0, 0}, {0, 1, 0}),
+                          make_plane_wall("north", {0, 1.4, 0}, {0, -1, 0})};
+  SimulationSettings settings;
+  settings.threads = 1;
+  settings.safety_factor = 0.05;
+  Simulation sim(std::move(particles), std::move(walls), setup, effects_of(gravity()), settings);
+  const EnergyReport start = sim.energy();
+  double worst = 0.0;
+  const auto steps = static_cast<std::uint64_t>(2.0 / sim.time_step());
+  for (std::uint64_t s = 1; s <= steps; ++s) {
+    sim.step(s % 50 == 0);
+    if (s % 50 == 0) worst = std::max(worst, std::abs(sim.energy().total() - start.total()));
+  }
+  const EnergyReport end = sim.energy();
+  const double released = start.potential - end.potential;
+  INFO("released " << released << " J, worst ledger error " << worst << " J, stiffness_change " << end.dissipated.at("stiffness_change")
+                   << " J, slip " << end.dissipated.at("slip") << " J, kinetic at the end " << end.kinetic_translation << " J, "
+                   << steps << " steps");
+  TALUS_REPORT("Hertz-Mindlin heap: worst ledger error " << worst / released << " of the released " << released
+                                                          << " J, stiffness_change " << end.dissipated.at("stiffness_change") / released
+                                                          << ", slip " << end.dissipated.at("slip") / released << ", " << steps << " steps");
+  REQUIRE(released > 0.0);
+  CHECK(end.kinetic_translation < 0.05 * released);  // the heap has come to rest
+  CHECK(end.dissipated.at("stiffness_change") != 0.0);
+  CHECK(worst < 2e-3 * released);
+}
