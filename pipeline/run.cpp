@@ -313,6 +313,7 @@ void run_scene(const SceneConfig& config, const RunOptions& options, const Resum
     InterruptScope() { install_interrupt_handlers(); }
     ~InterruptScope() { restore_interrupt_handlers(); }
   } interrupt_scope;
+  stop_when_scenario_parent_dies();  // a scenario process: its parent's end (even SIGKILL) stops it with a checkpoint
   auto& log = logs.both;
   // Stages log through the default logger: during the run it also writes run.log.
   struct DefaultLoggerScope {

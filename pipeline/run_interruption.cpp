@@ -8,6 +8,9 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 namespace talus::pipeline {
@@ -47,6 +50,13 @@ void restore_interrupt_handlers() {
 int interrupt_signal() { return received_signal.load(); }
 
 void simulate_interrupt(int signal_number) { received_signal.store(signal_number); }
+
+void stop_when_scenario_parent_dies() {
+  const char* parent = std::getenv(scenario_parent_variable);
+  if (parent == nullptr) return;
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (std::to_string(getppid()) != parent) simulate_interrupt(SIGTERM);  // it died before the line above
+}
 
 std::string scene_fingerprint(const std::string& resolved_toml) {
   std::uint64_t hash = 14695981039346656037ull;  // FNV-1a 64-bit offset basis

@@ -16,6 +16,11 @@ void restore_interrupt_handlers();
 int interrupt_signal();
 // For tests: behave as if `signal_number` had arrived (0 clears).
 void simulate_interrupt(int signal_number);
+// In a scenario process of `talus run` (its parent's pid in TALUS_SCENARIO_PARENT): the run is
+// interrupted as by SIGTERM when that parent dies, even by SIGKILL (Linux's PR_SET_PDEATHSIG), and
+// at once if it is gone already. Elsewhere nothing.
+void stop_when_scenario_parent_dies();
+inline constexpr const char* scenario_parent_variable = "TALUS_SCENARIO_PARENT";
 
 // FNV-1a 64-bit of the resolved scene (defaults filled in), as 16 hex digits.
 std::string scene_fingerprint(const std::string& resolved_toml);

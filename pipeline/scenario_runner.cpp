@@ -22,6 +22,7 @@
 #include <cstring>
 #include <map>
 #include <set>
+#include <string_view>
 #include <thread>
 
 extern char** environ;
@@ -73,8 +74,16 @@ pid_t spawn(const std::filesystem::path& executable, const std::vector<std::stri
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, console.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  // The environment, and the parent's pid for stop_when_scenario_parent_dies.
+  std::vector<std::string> variables;
+  for (char** entry = environ; *entry != nullptr; ++entry)
+    if (std::string_view(*entry).rfind(std::string(scenario_parent_variable) + "=", 0) != 0) variables.emplace_back(*entry);
+  variables.push_back(fmt::format("{}={}", scenario_parent_variable, getpid()));
+  std::vector<char*> environment;
+  for (auto& variable : variables) environment.push_back(variable.data());
+  environment.push_back(nullptr);
   pid_t pid = -1;
-  const int status = posix_spawn(&pid, executable.c_str(), &actions, nullptr, argv.data(), environ);
+  const int status = posix_spawn(&pid, executable.c_str(), &actions, nullptr, argv.data(), environment.data());
   posix_spawn_file_actions_destroy(&actions);
   if (status != 0) throw std::runtime_error(fmt::format("cannot start {}: {}", executable.string(), std::strerror(status)));
   return pid;

@@ -2,7 +2,7 @@
 // like the file (an unknown key names its own line), and `talus run` running
 // every scenario in its own process and subdirectory with an exit status
 // that reflects failures; SIGTERM to that parent stops each running scenario
-// with its checkpoint and starts no other.
+// with its checkpoint and starts no other, and so does the parent's death.
 #include "pipeline/config.hpp"
 #include "pipeline/scenario_runner.hpp"
 #include "test_support.hpp"
@@ -193,4 +193,29 @@ TEST_CASE("SIGTERM to the parent of a scenario run reaches the running scenario,
   CHECK(index[0]["exit_code"] == 143);
   CHECK(index[1]["exit_code"] == -1);  // never started
   CHECK_THAT(parent_output.str(), ContainsSubstring("stopped with a checkpoint: first") && ContainsSubstring("not started: second"));
+}
+
+TEST_CASE("a scenario whose parent is killed (SIGKILL) stops with its checkpoint instead of running on", "[fast][scenario][checkpoint]") {
+  ScratchDirectory scratch;
+  std::ifstream gate(std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml");
+  std::stringstream gate_text;
+  gate_text << gate.rdbuf();
+  const auto scene_file = scratch.write("one.toml", gate_text.str() + "\n[[scenario]]\nname = \"only\"\n\n[[scenario]]\nname = \"next\"\n");
+  const auto runs = scratch.path() / "runs";
+  const auto checkpoint = runs / "only" / "checkpoint.h5";
+  // No handler runs in the parent; the scenario process learns of its end from the kernel
+  // (PR_SET_PDEATHSIG) and stops as if sent SIGTERM. The loop waits for its checkpoint, 60 s at most.
+  std::string command = "timeout 120 sh -c \"'";
+  command.append(TALUS_EXECUTABLE).append("' run '").append(scene_file.string()).append("' -o '").append(runs.string());
+  command.append("' --jobs 1 --threads 1 --set time.duration=1000 --set stop.when_settled=false > /dev/null 2>&1 & pid=\\$!; while [ ! -e '");
+  command.append((runs / "only" / "energy.csv.partial").string()).append("' ]; do sleep 0.05; done; sleep 0.5; kill -KILL \\$pid; ");
+  command.append("for i in \\$(seq 600); do [ -e '").append(checkpoint.string()).append("' ] && break; sleep 0.1; done; sleep 0.5\"");
+  const int outcome = std::system(command.c_str());
+  // "[o]nly": the pattern matches the scenario's command line, not that of the shell running pgrep.
+  const int still_running = std::system(("pgrep -f '" + runs.string() + "/[o]nly' > /dev/null 2>&1").c_str());
+  std::system(("pkill -KILL -f '" + runs.string() + "' > /dev/null 2>&1").c_str());  // nothing left running, whatever happened
+  CHECK(outcome == 0);
+  CHECK(std::filesystem::exists(checkpoint));
+  CHECK_FALSE(std::filesystem::exists(runs / "only" / "summary.json"));
+  CHECK(still_running != 0);  // the scenario process has ended
 }
