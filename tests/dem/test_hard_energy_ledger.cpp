@@ -212,12 +212,14 @@ TEST_CASE("a heap of Hertz-Mindlin balls poured into a box closes its energy led
   // 64 balls (r 0.1-0.15 m) dropped from a loose lattice into a 1.4 m box, every part of the Hertz
   // law on (Mindlin spring, dashpots, rolling spring): thousands of contacts begin, stick, slide,
   // roll and part while the overlaps, and with them k_t and k_r, change. At safety factor 0.05 the
-  // ledger holds to 7.6e-4 of the released energy (the integration's error at the impacts, first
-  // order in dt as the dashpot tallies are: 6.3e-3 at the default 0.2, 1.2e-4 at 0.0125, and the
-  // same heap without the tangential spring 1.4e-2, 1.9e-3, 2.5e-4: the Hertz impacts, not the
-  // Mindlin spring). How the total splits between slip, shear damping and stiffness_change still
-  // moves with dt (capped together, a sliding contact's spring holds c |v_t| - mu F_n, which the
-  // overlap's changes then load or unload); only the total is checked.
+  // ledger holds to 7.6e-4 of the released energy: the integration's error at the impacts, first
+  // order in dt as the dashpot tallies are (6.3e-3 at the default 0.2, 1.2e-4 at 0.0125; the same
+  // heap without the tangential spring 1.4e-2, 1.9e-3, 2.5e-4: the Hertz impacts set it, not the
+  // Mindlin spring). Without stiffness_change and with Mindlin's slip tallied at the step's k_t
+  // (5e415fd) the heap's ledger was off by 8.9e-2, 1.6e-1 and 3.4e-1, growing as dt shrank. How the
+  // total splits between slip, shear damping and stiffness_change still moves with dt (capped
+  // together, a sliding contact's spring holds c |v_t| - mu F_n, which the overlap's changes then
+  // load or unload); only the total is checked.
   ContactSetup setup = linear_setup(1e7, 0.5);
   setup.normal_law = "hertz";
   setup.tangential_law = "mindlin";
