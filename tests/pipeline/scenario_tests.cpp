@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -159,32 +160,82 @@ TEST_CASE("scenario parallelism fills the cores", "[fast][scenario]") {
   CHECK(scenario_parallelism(3, 2, 1, 3).jobs == 3);
 }
 
+namespace {
+
+std::string text_of_file(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Whether process `pid` still runs (a zombie, ended but not yet reaped, does not).
+bool process_running(long pid) {
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (pid <= 0 || !std::getline(stat, line)) return false;
+  const auto state = line.find(") ");
+  return state != std::string::npos && state + 2 < line.size() && line[state + 2] != 'Z';
+}
+
+// The pids of the scenario processes the parent's log names ("started (process N)").
+std::vector<long> scenario_pids(const std::string& parent_log) {
+  std::vector<long> pids;
+  const std::string marker = "started (process ";
+  for (auto at = parent_log.find(marker); at != std::string::npos; at = parent_log.find(marker, at + 1))
+    pids.push_back(std::stol(parent_log.substr(at + marker.size())));
+  return pids;
+}
+
+// Starts `talus run SCENE -o RUNS --jobs 1` for a long run (1000 s simulated) in the background,
+// its log in LOG and its pid in PID_FILE, waits until the first scenario steps (its
+// energy.csv.partial exists, and 0.5 s more), then runs `then` (shell text; $pid is the parent).
+// Only sh and coreutils; `timeout` ends the lot should the test hang.
+int run_scenarios_then(const std::filesystem::path& scene, const std::filesystem::path& runs, const std::string& first,
+                       const std::filesystem::path& log, const std::filesystem::path& pid_file, const std::string& then) {
+  std::string command = "timeout 120 sh -c \"'";
+  command.append(TALUS_EXECUTABLE).append("' run '").append(scene.string()).append("' -o '").append(runs.string());
+  command.append("' --jobs 1 --threads 1 --set time.duration=1000 --set stop.when_settled=false > '").append(log.string());
+  command.append("' 2>&1 & pid=\\$!; echo \\$pid > '").append(pid_file.string()).append("'; while [ ! -e '");
+  command.append((runs / first / "energy.csv.partial").string()).append("' ]; do sleep 0.05; done; sleep 0.5; ").append(then).append("\"");
+  return std::system(command.c_str());
+}
+
+// Kills whatever of the parent and its scenarios still runs (the test failed, or hung).
+void kill_leftovers(const std::filesystem::path& pid_file, const std::string& parent_log) {
+  std::vector<long> pids = scenario_pids(parent_log);
+  std::ifstream in(pid_file);
+  long parent = 0;
+  if (in >> parent) pids.push_back(parent);
+  for (const long pid : pids)
+    if (process_running(pid)) kill(static_cast<pid_t>(pid), SIGKILL);
+}
+
+std::string gate_with_scenarios(const std::string& first, const std::string& second) {
+  return text_of_file(std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml") + "\n[[scenario]]\nname = \"" + first +
+         "\"\n\n[[scenario]]\nname = \"" + second + "\"\n";
+}
+
+}  // namespace
+
 TEST_CASE("SIGTERM to the parent of a scenario run reaches the running scenario, which writes its checkpoint; none starts after it", "[fast][scenario][checkpoint]") {
   ScratchDirectory scratch;
-  std::ifstream gate(std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml");
-  std::stringstream gate_text;
-  gate_text << gate.rdbuf();
-  const auto scene_file = scratch.write("two.toml", gate_text.str() + "\n[[scenario]]\nname = \"first\"\n\n[[scenario]]\nname = \"second\"\n");
-  const auto runs = scratch.path() / "runs", log = scratch.path() / "parent.log", status = scratch.path() / "status";
-  // One scenario at a time, each far longer (1000 s simulated) than the test: "first" runs and
-  // "second" waits. The signal goes to the parent alone (as `kill PID` or a batch system sends it),
-  // once "first" is stepping; `timeout` ends everything if the signal were never passed on.
-  std::string command = "timeout 120 sh -c \"'";
-  command.append(TALUS_EXECUTABLE).append("' run '").append(scene_file.string()).append("' -o '").append(runs.string());
-  command.append("' --jobs 1 --threads 1 --set time.duration=1000 --set stop.when_settled=false > '").append(log.string());
-  command.append("' 2>&1 & pid=\\$!; while [ ! -e '").append((runs / "first" / "energy.csv.partial").string());
-  command.append("' ]; do sleep 0.05; done; sleep 0.5; kill -TERM \\$pid; wait \\$pid; echo \\$? > '").append(status.string()).append("'\"");
-  const int outcome = std::system(command.c_str());
-  std::system(("pkill -KILL -f '" + runs.string() + "' > /dev/null 2>&1").c_str());  // nothing left running, whatever happened
-  std::ifstream parent_log(log);
-  std::stringstream parent_output;
-  parent_output << parent_log.rdbuf();
-  INFO(parent_output.str());
+  const auto scene = scratch.write("two.toml", gate_with_scenarios("first", "second"));
+  const auto runs = scratch.path() / "runs", log = scratch.path() / "parent.log", pid_file = scratch.path() / "pid";
+  const auto status_file = scratch.path() / "status";
+  // One scenario at a time: "first" runs and "second" waits. The signal goes to the parent alone,
+  // as `kill PID` or a batch system sends it.
+  const int outcome = run_scenarios_then(scene, runs, "first", log, pid_file, "kill -TERM \\$pid; wait \\$pid; echo \\$? > '" + status_file.string() + "'");
+  const std::string parent_log = text_of_file(log);
+  kill_leftovers(pid_file, parent_log);
+  INFO(parent_log);
   REQUIRE(outcome == 0);
-  std::ifstream status_file(status);
   int parent_status = -1;
-  status_file >> parent_status;
+  std::ifstream(status_file) >> parent_status;
   CHECK(parent_status == 143);  // 128 + SIGTERM, as a single run's
+  const std::vector<long> children = scenario_pids(parent_log);
+  REQUIRE(children.size() == 1);
+  CHECK_FALSE(process_running(children[0]));
   CHECK(std::filesystem::exists(runs / "first" / "checkpoint.h5"));
   CHECK_FALSE(std::filesystem::exists(runs / "first" / "summary.json"));
   CHECK_FALSE(std::filesystem::exists(runs / "second"));
@@ -192,30 +243,27 @@ TEST_CASE("SIGTERM to the parent of a scenario run reaches the running scenario,
   REQUIRE(index.size() == 2);
   CHECK(index[0]["exit_code"] == 143);
   CHECK(index[1]["exit_code"] == -1);  // never started
-  CHECK_THAT(parent_output.str(), ContainsSubstring("stopped with a checkpoint: first") && ContainsSubstring("not started: second"));
+  CHECK_THAT(parent_log, ContainsSubstring("stopped with a checkpoint: first") && ContainsSubstring("not started: second"));
 }
 
 TEST_CASE("a scenario whose parent is killed (SIGKILL) stops with its checkpoint instead of running on", "[fast][scenario][checkpoint]") {
   ScratchDirectory scratch;
-  std::ifstream gate(std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml");
-  std::stringstream gate_text;
-  gate_text << gate.rdbuf();
-  const auto scene_file = scratch.write("one.toml", gate_text.str() + "\n[[scenario]]\nname = \"only\"\n\n[[scenario]]\nname = \"next\"\n");
-  const auto runs = scratch.path() / "runs";
+  const auto scene = scratch.write("one.toml", gate_with_scenarios("only", "next"));
+  const auto runs = scratch.path() / "runs", log = scratch.path() / "parent.log", pid_file = scratch.path() / "pid";
   const auto checkpoint = runs / "only" / "checkpoint.h5";
   // No handler runs in the parent; the scenario process learns of its end from the kernel
-  // (PR_SET_PDEATHSIG) and stops as if sent SIGTERM. The loop waits for its checkpoint, 60 s at most.
-  std::string command = "timeout 120 sh -c \"'";
-  command.append(TALUS_EXECUTABLE).append("' run '").append(scene_file.string()).append("' -o '").append(runs.string());
-  command.append("' --jobs 1 --threads 1 --set time.duration=1000 --set stop.when_settled=false > /dev/null 2>&1 & pid=\\$!; while [ ! -e '");
-  command.append((runs / "only" / "energy.csv.partial").string()).append("' ]; do sleep 0.05; done; sleep 0.5; kill -KILL \\$pid; ");
-  command.append("for i in \\$(seq 600); do [ -e '").append(checkpoint.string()).append("' ] && break; sleep 0.1; done; sleep 0.5\"");
-  const int outcome = std::system(command.c_str());
-  // "[o]nly": the pattern matches the scenario's command line, not that of the shell running pgrep.
-  const int still_running = std::system(("pgrep -f '" + runs.string() + "/[o]nly' > /dev/null 2>&1").c_str());
-  std::system(("pkill -KILL -f '" + runs.string() + "' > /dev/null 2>&1").c_str());  // nothing left running, whatever happened
+  // (PR_SET_PDEATHSIG) and stops as if sent SIGTERM. The shell waits for its checkpoint, 60 s at most.
+  const int outcome = run_scenarios_then(scene, runs, "only", log, pid_file,
+                                         "kill -KILL \\$pid; for i in \\$(seq 600); do [ -e '" + checkpoint.string() +
+                                             "' ] && break; sleep 0.1; done; sleep 0.5");
+  const std::string parent_log = text_of_file(log);
+  const std::vector<long> children = scenario_pids(parent_log);
+  const bool child_ran_on = !children.empty() && process_running(children[0]);
+  kill_leftovers(pid_file, parent_log);
+  INFO(parent_log);
   CHECK(outcome == 0);
+  REQUIRE(children.size() == 1);
+  CHECK_FALSE(child_ran_on);  // the scenario process has ended
   CHECK(std::filesystem::exists(checkpoint));
   CHECK_FALSE(std::filesystem::exists(runs / "only" / "summary.json"));
-  CHECK(still_running != 0);  // the scenario process has ended
 }
