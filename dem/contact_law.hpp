@@ -167,7 +167,7 @@ struct MindlinTangential {
   static Vector3 held_force(const State& s) { return -s.stiffness * s.value; }
   static double held_energy(const State& s) { return 0.5 * s.stiffness * s.value.squaredNorm(); }
   static void set_spring_force(State& s, const ContactInput& c, const Vector3& force) { s.value = -force / stiffness(c); }
-  static double released_energy(const State& s, const PairCoefficients&) { return 0.5 * s.stiffness * s.value.squaredNorm(); }
+  static double released_energy(const State& s, const PairCoefficients&) { return held_energy(s); }  // when its contact ends
   static double energy(const State& s, const ContactInput& c) { return 0.5 * stiffness(c) * s.value.squaredNorm(); }
   static double energy_of_force(const Vector3& f, const ContactInput& c) { return f.squaredNorm() / (2.0 * stiffness(c)); }
 };

@@ -99,10 +99,10 @@ void SleepControl::list_link_neighbours(std::span<const BallLinks> links) {
   each_link([&](std::size_t a, std::size_t b) { ++link_offsets_[a + 1], ++link_offsets_[b + 1]; });
   for (std::size_t i = 0; i < n; ++i) link_offsets_[i + 1] += link_offsets_[i];
   link_neighbours_.resize(static_cast<std::size_t>(link_offsets_[n]));
-  queue_.assign(link_offsets_.begin(), link_offsets_.end() - 1);  // each row's next free place
+  row_fill_.assign(link_offsets_.begin(), link_offsets_.end() - 1);
   each_link([&](std::size_t a, std::size_t b) {
-    link_neighbours_[static_cast<std::size_t>(queue_[a]++)] = static_cast<std::int32_t>(b);
-    link_neighbours_[static_cast<std::size_t>(queue_[b]++)] = static_cast<std::int32_t>(a);
+    link_neighbours_[static_cast<std::size_t>(row_fill_[a]++)] = static_cast<std::int32_t>(b);
+    link_neighbours_[static_cast<std::size_t>(row_fill_[b]++)] = static_cast<std::int32_t>(a);
   });
 }
 

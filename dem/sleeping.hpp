@@ -98,7 +98,9 @@ class SleepControl {
   std::uint64_t wake_count_ = 0, sleep_count_ = 0;
   bool changed_ = false;  // wakes since the last update (removals, walls)
   // Scratch of the link rules, kept: each ball's linked balls (compressed rows), a flood's queue and marks.
-  std::vector<std::int32_t> link_offsets_, link_neighbours_, queue_;
+  std::vector<std::int32_t> link_offsets_, link_neighbours_;
+  std::vector<std::int32_t> row_fill_;  // while the rows are listed: each row's next free place
+  std::vector<std::int32_t> queue_;     // the flood's queue
   std::vector<std::uint8_t> reached_, passable_;
 };
 

@@ -309,10 +309,7 @@ void run_scene(const SceneConfig& config, const RunOptions& options, const Resum
   write_file_atomically(directory / "resolved_config.toml", config.resolved_toml);
   const auto log_partial = directory / "run.log.partial";
   RunLoggers logs = run_loggers(log_partial, resume != nullptr);
-  struct InterruptScope {  // Ctrl-C and SIGTERM: checkpoint and stop at the end of the step
-    InterruptScope() { install_interrupt_handlers(); }
-    ~InterruptScope() { restore_interrupt_handlers(); }
-  } interrupt_scope;
+  const InterruptHandlerScope interrupt_scope;  // Ctrl-C and SIGTERM: checkpoint and stop at the end of the step
   stop_when_scenario_parent_dies();  // a scenario process: its parent's end (even SIGKILL) stops it with a checkpoint
   auto& log = logs.both;
   // Stages log through the default logger: during the run it also writes run.log.

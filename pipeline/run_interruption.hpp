@@ -12,6 +12,13 @@ namespace talus::pipeline {
 // Installs the handlers (idempotent); the previous ones are restored by restore_interrupt_handlers().
 void install_interrupt_handlers();
 void restore_interrupt_handlers();
+// The handlers installed for the lifetime of a scope (a run, or the scenarios of a multi-scenario run).
+struct InterruptHandlerScope {
+  InterruptHandlerScope() { install_interrupt_handlers(); }
+  ~InterruptHandlerScope() { restore_interrupt_handlers(); }
+  InterruptHandlerScope(const InterruptHandlerScope&) = delete;
+  InterruptHandlerScope& operator=(const InterruptHandlerScope&) = delete;
+};
 // The signal received since install_interrupt_handlers(), or 0.
 int interrupt_signal();
 // For tests: behave as if `signal_number` had arrived (0 clears).

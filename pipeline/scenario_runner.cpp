@@ -180,10 +180,7 @@ int run_scenarios(const ScenarioRunRequest& request) {
     process.directory = request.run_directory / name;
     processes.push_back(std::move(process));
   }
-  struct InterruptScope {  // the handlers only while the scenarios run
-    InterruptScope() { install_interrupt_handlers(); }
-    ~InterruptScope() { restore_interrupt_handlers(); }
-  } interrupt_scope;
+  const InterruptHandlerScope interrupt_scope;  // the handlers only while the scenarios run
   bool passed_on = false;
   std::size_t running = 0;
   for (auto& process : processes) {

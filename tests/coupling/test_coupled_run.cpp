@@ -9,6 +9,7 @@
 #include "mesh/mesh_io.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/run.hpp"
+#include "support/file_text.hpp"
 #include "support/scratch_directory.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -30,9 +31,8 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
+using talus::test::text_of;
 using talus::test::utm_33_north_prj;
-constexpr int columns = talus::test::slope_columns, rows = talus::test::slope_rows;
-constexpr double cell = talus::test::slope_cell, west = talus::test::slope_west, south = talus::test::slope_south;  // m
 
 std::string scene_text(const std::string& run_directory, const std::string& water) {
   return R"(
@@ -43,28 +43,7 @@ duration = 12.0
 [output]
 directory = ")" + run_directory + R"("
 energy_interval = 0.0
-[[material]]
-name = "rock"
-density = 2650.0
-[contact.ball_ball]
-normal_stiffness = 4e8
-shear_stiffness = 3e8
-[contact.ball_wall]
-normal_stiffness = 4e8
-shear_stiffness = 3e8
-friction = 0.2
-[effects.gravity]
-[effects.viscous_damping.ball_wall]
-restitution = 0.5
-[terrain]
-dtm = "terrain.asc"
-detachment = "detachment.asc"
-mesh_tolerance = 0.2
-[release]
-r_min = 1.5
-r_max = 2.0
-ball_count = 12
-)" + water;
+)" + talus::test::slope_scene_sections(0.2, std::nullopt) + water;
 }
 
 std::filesystem::path run(const talus::test::ScratchDirectory& scratch, const std::string& water,
@@ -92,13 +71,6 @@ std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& file
     result.push_back(cells);
   }
   return result;
-}
-
-std::string text_of(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  std::stringstream text;
-  text << stream.rdbuf();
-  return text.str();
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // same triangles, shared vertices and normals, in every supported format.
 #include "known_meshes.hpp"
 #include "mesh/mesh_io.hpp"
+#include "support/file_text.hpp"
 #include "support/scratch_directory.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -17,6 +18,7 @@ using talus::dem::TriangleMesh;
 using talus::dem::Vector3;
 using talus::mesh::read_triangle_mesh;
 using talus::test::ScratchDirectory;
+using talus::test::text_of;
 
 namespace {
 
@@ -30,13 +32,6 @@ void require_same_geometry(const TriangleMesh& actual, const TriangleMesh& expec
     }
     CHECK((actual.face_normal(triangle) - expected.face_normal(triangle)).norm() < 1e-12);
   }
-}
-
-std::string read_all(const std::string& path) {
-  std::ifstream stream(path, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
 }
 
 }  // namespace
@@ -63,7 +58,7 @@ TEST_CASE("ASCII STL is written as named facets with unit normals", "[fast]") {
   const std::string path = directory.file("flat.stl");
   talus::mesh::write_ascii_stl(flat, path, "slope_7");
 
-  const std::string text = read_all(path);
+  const std::string text = text_of(path);
   CHECK(text.rfind("solid slope_7\n", 0) == 0);
   CHECK_THAT(text, Catch::Matchers::ContainsSubstring("facet normal 0 0 1\n"));
   CHECK_THAT(text, Catch::Matchers::ContainsSubstring("vertex 2 0 0\n"));
@@ -72,7 +67,7 @@ TEST_CASE("ASCII STL is written as named facets with unit normals", "[fast]") {
 
   const std::string unnamed_path = directory.file("unnamed.stl");
   talus::mesh::write_ascii_stl(flat, unnamed_path, "");
-  CHECK(read_all(unnamed_path).rfind("solid \n", 0) == 0);
+  CHECK(text_of(unnamed_path).rfind("solid \n", 0) == 0);
   CHECK(read_triangle_mesh(unnamed_path).triangle_count() == 1);
 }
 
@@ -85,7 +80,7 @@ TEST_CASE("binary PLY round trip keeps vertices, triangles and normals exactly",
 
   // Header as ParaView and MeshLab expect it, with double coordinates (UTM
   // northings of ~9.1e6 m would lose ~1 m to float).
-  const std::string bytes = read_all(path);
+  const std::string bytes = text_of(path);
   CHECK(bytes.rfind("ply\nformat binary_little_endian 1.0\n", 0) == 0);
   CHECK_THAT(bytes, Catch::Matchers::ContainsSubstring("element vertex 9\n"));
   CHECK_THAT(bytes, Catch::Matchers::ContainsSubstring("property double x\n"));

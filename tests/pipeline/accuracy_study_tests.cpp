@@ -30,6 +30,8 @@ using namespace talus;
 using Catch::Matchers::ContainsSubstring;
 using Catch::Matchers::WithinAbs;
 using Catch::Matchers::WithinRel;
+using talus::pipeline::testing::text_of;
+using talus::pipeline::testing::json_of;
 
 namespace {
 
@@ -47,37 +49,16 @@ energy_interval = 0.0
 snapshot_interval = 0.0
 [neighbour]
 skin = 0.5
-[[material]]
-name = "rock"
-density = 2650.0
-[contact.ball_ball]
-normal_stiffness = 4e8
-shear_stiffness = 3e8
-[contact.ball_wall]
-normal_stiffness = 4e8
-shear_stiffness = 3e8
-friction = 0.2
-[effects.gravity]
-[effects.viscous_damping.ball_ball]
-restitution = 0.5
-[effects.viscous_damping.ball_wall]
+)" + talus::test::slope_scene_sections(0.2, std::nullopt) + R"([effects.viscous_damping.ball_ball]
 restitution = 0.5
 [effects.rolling_resistance]
 law = "sag"
 sag = 0.01
-[terrain]
-dtm = "terrain.asc"
-detachment = "detachment.asc"
-mesh_tolerance = 0.2
 [water]
 level = 56.0
 [effects.water]
 cell_size = 20.0
 output_interval = 0.5
-[release]
-r_min = 1.5
-r_max = 2.0
-ball_count = 12
 )";
 }
 
@@ -118,18 +99,6 @@ void write_inputs(const test::ScratchDirectory& scratch) {
   scratch.write("plan.toml", plan_text);
 }
 
-nlohmann::json read_json(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  return nlohmann::json::parse(stream);
-}
-
-std::string text_of(const std::filesystem::path& file) {
-  std::ifstream stream(file, std::ios::binary);
-  std::stringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
-
 const nlohmann::json& analytic_case(const nlohmann::json& setting, const std::string& name) {
   for (const auto& a : setting.at("analytic"))
     if (a.at("name") == name) return a;
@@ -156,7 +125,7 @@ TEST_CASE("accuracy study in a tiny configuration: tables, figures, shared runs,
   options.output_directory = out;
   REQUIRE(pipeline::run_accuracy_study(options) == 0);
 
-  const nlohmann::json study = read_json(out / "accuracy_study.json");
+  const nlohmann::json study = json_of(out / "accuracy_study.json");
   REQUIRE(study.at("knobs").size() == 4);
   const auto& safety = study.at("knobs")[0];
   const auto& tolerance = study.at("knobs")[1];

@@ -21,6 +21,8 @@ using talus::pipeline::testing::has_diagnostic;
 using talus::pipeline::testing::joined;
 using talus::pipeline::testing::minimal_scene;
 using talus::pipeline::testing::ScratchDirectory;
+using talus::pipeline::testing::csv_rows;
+using talus::pipeline::testing::json_of;
 
 namespace {
 
@@ -30,18 +32,6 @@ void check_refused(const std::string& text, const std::vector<std::string>& part
   const auto diagnostics = diagnostics_of(minimal_scene() + text);
   INFO(joined(diagnostics));
   CHECK(has_diagnostic(diagnostics, parts));
-}
-
-std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(stream, line);) {
-    std::vector<std::string> cells;
-    std::stringstream cells_stream(line);
-    for (std::string cell; std::getline(cells_stream, cell, ',');) cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
 }
 
 }  // namespace
@@ -103,19 +93,18 @@ TEST_CASE("the bonded example runs and writes the bond outputs", "[fast][bonds][
   const auto run_directory = scratch.path() / "run";
   const SceneConfig config = load_scene_config(std::filesystem::path(TALUS_SOURCE_DIR) / "configs/examples/bonded_block.toml");
   run_scene(config, RunOptions{"bonded_block.toml", run_directory.string(), 1, {}});
-  std::ifstream summary_stream(run_directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  const auto summary = json_of(run_directory / "summary.json");
   // 4 x 3 x 2 touching balls: 18 neighbours along the slope less the 6 across the joint, 16 across, 12 between layers.
   CHECK(summary.at("intact_bonds_start") == 40);
   const auto end = summary.at("intact_bonds_end").get<long>();
   CHECK(end < 40);
-  const auto breaks = read_csv(run_directory / "bond_breaks.csv");
+  const auto breaks = csv_rows(run_directory / "bond_breaks.csv");
   REQUIRE(!breaks.empty());
   CHECK(breaks[0] == std::vector<std::string>{"time_s", "ball_a", "ball_b", "x_m", "y_m", "z_m", "mode"});
   const auto removed = summary.at("bonds_removed_with_balls").get<long>();
   CHECK(static_cast<long>(breaks.size()) - 1 == 40 - end - removed);
   for (std::size_t k = 1; k < breaks.size(); ++k) CHECK((breaks[k][6] == "tension" || breaks[k][6] == "shear"));
-  const auto intact = read_csv(run_directory / "bonds_intact.csv");
+  const auto intact = csv_rows(run_directory / "bonds_intact.csv");
   REQUIRE(intact.size() >= 3);
   CHECK(intact[0] == std::vector<std::string>{"time_s", "intact_bonds"});
   CHECK(intact[1] == std::vector<std::string>{"0", "40"});
@@ -123,6 +112,6 @@ TEST_CASE("the bonded example runs and writes the bond outputs", "[fast][bonds][
   CHECK(std::stol(intact.back()[1]) == end);
   CHECK(std::stod(intact.back()[0]) == summary.at("simulated_time_s").get<double>());
   // The ledger holds: the energy released by the breaks is in energy.csv's columns.
-  const auto energy = read_csv(run_directory / "energy.csv");
+  const auto energy = csv_rows(run_directory / "energy.csv");
   CHECK(std::find(energy[0].begin(), energy[0].end(), "dissipated_bond_breakage_J") != energy[0].end());
 }

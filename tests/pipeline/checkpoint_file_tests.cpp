@@ -19,6 +19,7 @@
 
 using namespace talus::pipeline;
 using talus::pipeline::testing::ScratchDirectory;
+using talus::pipeline::testing::text_of;
 using Catch::Matchers::ContainsSubstring;
 
 namespace {
@@ -103,9 +104,7 @@ TEST_CASE("a growing output file resumes at the checkpoint's length", "[fast][ch
   CHECK(resumed.flushed_length() == length);
   resumed.stream() << "0.1,0.9\n0.2,0.8\n";
   resumed.commit();
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  CHECK(text.str() == "time_s,total_J\n0,1\n0.1,0.9\n0.2,0.8\n");
+  const std::string text = text_of(path);
+  CHECK(text == "time_s,total_J\n0,1\n0.1,0.9\n0.2,0.8\n");
   CHECK_THROWS_WITH(AtomicFile(scratch.path() / "absent.csv", AtomicFile::ResumeAt{3}), ContainsSubstring("absent.csv.partial") && ContainsSubstring("missing"));
 }

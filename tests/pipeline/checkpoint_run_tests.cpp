@@ -24,13 +24,6 @@ using Catch::Matchers::ContainsSubstring;
 
 namespace {
 
-std::string text_of(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 nlohmann::json summary_without_clock(const std::filesystem::path& run_directory) {
   auto summary = nlohmann::json::parse(text_of(run_directory / "summary.json"));
   summary.erase("wall_time_s");

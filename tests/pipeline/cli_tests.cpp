@@ -11,15 +11,9 @@
 using talus::pipeline::testing::minimal_scene;
 using talus::pipeline::testing::run_talus;
 using talus::pipeline::testing::ScratchDirectory;
+using talus::pipeline::testing::text_of;
 
 namespace {
-
-std::string read_file(const std::filesystem::path& file) {
-  std::ifstream stream(file, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
@@ -100,7 +94,7 @@ TEST_CASE("talus run validates first and writes resolved_config.toml", "[fast]")
       run_talus("run '" + file.string() + "' -o '" + run_directory.string() + "' --threads 1 --set time.duration=0.05");
   INFO(result.output);
   CHECK(result.exit_code != 2);  // 0 once the engine runs the scene; the exit code of run_scene is not ours to test
-  const std::string resolved = read_file(run_directory / "resolved_config.toml");
+  const std::string resolved = text_of(run_directory / "resolved_config.toml");
   CHECK(contains(resolved, "directory = \"" + run_directory.string() + "\""));
   CHECK(contains(resolved, "safety_factor = 0.2"));
 }
@@ -114,7 +108,7 @@ TEST_CASE("talus report puts summaries side by side", "[fast]") {
                                 "' -o '" + output.string() + "'");
   INFO(result.output);
   REQUIRE(result.exit_code == 0);
-  const std::string html = read_file(output);
+  const std::string html = text_of(output);
   CHECK(html.starts_with("<!DOCTYPE html>"));
   CHECK(contains(html, "<tr><th>scene</th><td>drop</td><td>drop</td></tr>"));
   CHECK(contains(html, "<tr class=\"differs\"><th>balls</th><td>1</td><td>2</td></tr>"));

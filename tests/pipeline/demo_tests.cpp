@@ -30,8 +30,7 @@ TEST_CASE("configs/demo.toml validates and a shortened run of it completes", "[s
                                 "' --threads 1 --set time.duration=3.0 --set release.settling_steps=5000");
   INFO(result.output);
   REQUIRE(result.exit_code == 0);
-  std::ifstream stream(run_directory / "summary.json");
-  const auto summary = nlohmann::json::parse(stream);
+  const auto summary = json_of(run_directory / "summary.json");
   CHECK(summary["ball_count"] == 2500);
   CHECK(summary["scenario"] == "bonded");
   // Bonds at the contacts of the packed mass: with the shortened settling about 0.6 per ball (4766, 1.9 per ball, fully settled).

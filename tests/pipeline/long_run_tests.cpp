@@ -178,11 +178,8 @@ std::size_t non_finite_count(const std::map<std::string, std::vector<double>>& c
 }
 
 double demo_duration(const std::string& demo) {
-  std::ifstream stream(demo);
-  std::stringstream text;
-  text << stream.rdbuf();
+  const std::string content = text_of(demo);
   std::smatch match;
-  const std::string content = text.str();
   REQUIRE(std::regex_search(content, match, std::regex(R"(\[time\]\s*\n\s*duration\s*=\s*([0-9.eE+]+))")));
   return std::stod(match[1]);
 }
@@ -282,16 +279,13 @@ TEST_CASE("the demo scene for ten times its duration: no NaN, energy bounded, me
                                     "--set", "effects.water.after_entry=continue", "--set", "stop.when_settled=false",
                                     "--set", "time.duration=" + std::to_string(duration)},
                                    scratch.path() / "console.log");
-  std::ifstream console(scratch.path() / "console.log");
-  std::stringstream output;
-  output << console.rdbuf();
-  INFO(output.str().substr(output.str().size() > 4000 ? output.str().size() - 4000 : 0));
+  const std::string output = text_of(scratch.path() / "console.log");
+  INFO(output.substr(output.size() > 4000 ? output.size() - 4000 : 0));
   REQUIRE(run.exit_code == 0);
   std::cout << "[figure] long run: " << duration << " s simulated in " << run.wall_s << " s wall, " << run.cpu_s
             << " s CPU\n";
 
-  std::ifstream summary_stream(run_directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  const auto summary = json_of(run_directory / "summary.json");
   CHECK(summary["stop_reason"] == "duration");
   CHECK(std::abs(summary["simulated_time_s"].get<double>() - duration) < 0.01);
 

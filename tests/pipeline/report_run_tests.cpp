@@ -9,6 +9,7 @@
 #include "pipeline/run.hpp"
 #include "png_support.hpp"
 #include "report_fixtures.hpp"
+#include "support/slope_rasters.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -28,13 +29,6 @@ using namespace talus::pipeline::testing;
 using Catch::Matchers::ContainsSubstring;
 
 namespace {
-
-std::string read_file(const std::filesystem::path& file) {
-  std::ifstream stream(file, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
 
 std::string section(const std::string& html, const std::string& id) {
   const auto start = html.find("<section id=\"" + id + "\"");
@@ -64,31 +58,7 @@ duration = 1.0
 [output]
 directory = ")" + run_directory.string() + R"("
 energy_interval = 0.05
-[[material]]
-name = "rock"
-density = 2650.0
-[contact.ball_ball]
-normal_stiffness = 4e8
-shear_stiffness = 3e8
-friction = 0.5
-[contact.ball_wall]
-normal_stiffness = 4e8
-shear_stiffness = 3e8
-friction = 0.3
-[effects.gravity]
-[effects.viscous_damping.ball_wall]
-restitution = 0.5
-[terrain]
-dtm = "terrain.tif"
-detachment = "detachment.tif"
-mesh_tolerance = 0.2
-[water]
-level = 10.0
-[release]
-r_min = 1.5
-r_max = 2.0
-ball_count = 12
-)";
+)" + talus::test::slope_scene_sections(0.3, 0.5, "tif") + "[water]\nlevel = 10.0\n";
 }
 
 }  // namespace
@@ -115,19 +85,19 @@ TEST_CASE("the report in headless Chromium: every figure in the parsed page, eve
                            .c_str());
   };
   const int status = chromium("--screenshot='" + screenshot.string() + "'", page);
-  INFO("chromium: " << read_file(log));
+  INFO("chromium: " << text_of(log));
   REQUIRE(status == 0);
 
   // Every figure as the browser parsed the page, and every plot decoded by it: a copy of the page with a probe
   // script (the report itself has none) writes each image's decoded size into the DOM Chromium dumps after loading.
-  std::string probe = read_file(page);
+  std::string probe = text_of(page);
   probe.insert(probe.rfind("</body>"), "<script>window.addEventListener('load', () => { for (const image of document.images) "
                                        "image.setAttribute('data-decoded', image.naturalWidth + 'x' + image.naturalHeight); "
                                        "});</script>\n");
   const auto probe_file = scratch.write("probe.html", probe);
   const auto dom_file = scratch.path() / "dom.html";
   REQUIRE(chromium("--dump-dom > '" + dom_file.string() + "'", probe_file) == 0);
-  const std::string dom = read_file(dom_file);
+  const std::string dom = text_of(dom_file);
   for (const char* id : {"fig-summary", "fig-cumulative-mass", "fig-entry-rate", "fig-entry-map", "fig-deposit-thickness", "fig-energy",
                          "fig-bonds-intact"})
     CHECK_THAT(dom, ContainsSubstring(fmt::format("<section id=\"{}\"", id)));
@@ -140,7 +110,7 @@ TEST_CASE("the report in headless Chromium: every figure in the parsed page, eve
     CHECK(dom.substr(at, size.size() + 1) == size + "\"");
   }
 
-  const auto image = decode_png(read_file(screenshot));
+  const auto image = decode_png(text_of(screenshot));
   REQUIRE(image);
   CHECK(image->width == 1400);
   CHECK(image->height == 4000);
@@ -166,7 +136,7 @@ TEST_CASE("talus report on a real terrain run: every figure present exactly when
   const auto result = run_talus(fmt::format("report '{}' -o '{}'", run_directory.string(), page.string()));
   INFO(result.output);
   REQUIRE(result.exit_code == 0);
-  const std::string html = read_file(page);
+  const std::string html = text_of(page);
   CHECK_THAT(section(html, "fig-summary"), ContainsSubstring("<tr><th>ball_count</th><td>12</td></tr>"));
   CHECK(section(html, "fig-energy").find("<img ") != std::string::npos);  // energy.csv exists today
   // Files other stages add: a plot when the file is there, otherwise the reason.
@@ -185,7 +155,7 @@ TEST_CASE("talus report on a real terrain run: every figure present exactly when
       CHECK_THAT(figure, ContainsSubstring(reason, Catch::CaseSensitive::No));
       continue;
     }
-    const std::string text = read_file(run_directory / file);
+    const std::string text = text_of(run_directory / file);
     if (std::count(text.begin(), text.end(), '\n') > 1) CHECK(figure.find("<img ") != std::string::npos);
   }
 }

@@ -30,13 +30,6 @@ using Catch::Matchers::ContainsSubstring;
 
 namespace {
 
-std::string read_file(const std::filesystem::path& file) {
-  std::ifstream stream(file, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
-
 std::size_t count_of(const std::string& text, const std::string& part) {
   std::size_t count = 0;
   for (auto at = text.find(part); at != std::string::npos; at = text.find(part, at + part.size())) ++count;
@@ -73,7 +66,7 @@ struct FakeReport {
     bonded = write_fake_run(scratch.path() / "runs", "bonded", true, dtm);
     output = scratch.path() / "out" / "report.html";
     result = run_talus(fmt::format("report '{}' '{}' -o '{}'", unbonded.string(), bonded.string(), output.string()));
-    html = read_file(output);
+    html = text_of(output);
   }
 };
 

@@ -1,5 +1,6 @@
 // Implementation of the run-directory checks (see run_directory_checks.hpp).
 #include "run_directory_checks.hpp"
+#include "test_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
 #include <hdf5.h>
@@ -12,13 +13,6 @@
 
 namespace talus::pipeline::testing {
 namespace {
-
-std::string file_text(const std::filesystem::path& file) {
-  std::ifstream stream(file, std::ios::binary);
-  std::ostringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
 
 // Dimensions of a dataset, or nothing when it does not exist.
 std::vector<unsigned long long> dataset_dims(hid_t file, const std::string& path) {
@@ -39,7 +33,7 @@ std::vector<unsigned long long> dataset_dims(hid_t file, const std::string& path
 std::vector<std::string> xdmf_problems(const std::filesystem::path& xdmf) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   std::vector<std::string> problems;
-  const std::string text = file_text(xdmf);
+  const std::string text = text_of(xdmf);
   if (text.find("<Xdmf Version=\"3.0\">") == std::string::npos) problems.push_back("no <Xdmf Version=\"3.0\"> root");
   if (text.find("CollectionType=\"Temporal\"") == std::string::npos) problems.push_back("no temporal collection");
   const std::regex item("<DataItem Dimensions=\"([0-9 ]+)\"[^>]*Format=\"HDF\">([^:<]+):([^<]+)</DataItem>");
@@ -65,7 +59,7 @@ std::vector<std::string> xdmf_problems(const std::filesystem::path& xdmf) {
 }
 
 std::vector<double> xdmf_times(const std::filesystem::path& xdmf) {
-  const std::string text = file_text(xdmf);
+  const std::string text = text_of(xdmf);
   const std::regex time("<Time Value=\"([^\"]+)\"/>");
   std::vector<double> times;
   for (auto it = std::sregex_iterator(text.begin(), text.end(), time); it != std::sregex_iterator(); ++it)

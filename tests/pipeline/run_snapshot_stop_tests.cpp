@@ -54,18 +54,6 @@ shear_stiffness = 1e8
 )";
 }
 
-nlohmann::json read_json(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  return nlohmann::json::parse(stream);
-}
-
-std::string read_text(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  std::stringstream text;
-  text << stream.rdbuf();
-  return text.str();
-}
-
 }  // namespace
 
 TEST_CASE("snapshots and trajectories list balls in id order when the engine sorts them in memory", "[fast][run][snapshots]") {
@@ -143,7 +131,7 @@ TEST_CASE("snapshots.h5 holds one group per output time, snapshots.xdmf names it
   CHECK(final_balls[1][6] == "moving");
   CHECK(final_balls[2][6] == "removed");
   CHECK_THAT(std::stod(final_balls[2][1]), WithinAbs(10.0, 0.05));  // removed within two steps of crossing x = 10 m
-  const auto summary = read_json(run_directory / "summary.json");
+  const auto summary = json_of(run_directory / "summary.json");
   CHECK(summary["stop_reason"] == "duration");
   CHECK(summary["snapshot_count"] == 5);
   CHECK(summary["runout_duration_95_s"].is_null());  // ball 0 never stops
@@ -158,7 +146,7 @@ TEST_CASE("a run stops once every ball has rested for stop.rest_time", "[fast][r
   text += "[[ball]]\nposition = [0.0, 0.0, 0.5]\nradius = 0.5\n";
   const auto scene_file = scratch.write("scene.toml", text);
   run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
-  const auto summary = read_json(run_directory / "summary.json");
+  const auto summary = json_of(run_directory / "summary.json");
   CHECK(summary["stop_reason"] == "all_at_rest");
   CHECK_THAT(summary["simulated_time_s"].get<double>(), WithinAbs(0.3, 0.001 + 1e-9));
   CHECK(summary["runout_duration_95_s"] == 0.0);
@@ -167,13 +155,13 @@ TEST_CASE("a run stops once every ball has rested for stop.rest_time", "[fast][r
   CHECK(summary["balls_at_rest"] == 1);
   CHECK(summary["deposit_area_m2"] == 1.0);  // one cell of the largest diameter, 1 m
   CHECK(summary["travel_angle_mass_centre_deg"].is_null());  // it did not travel
-  CHECK_THAT(read_text(run_directory / "run.log"), ContainsSubstring("(all_at_rest)"));
+  CHECK_THAT(text_of(run_directory / "run.log"), ContainsSubstring("(all_at_rest)"));
   CHECK(read_consistent_csv(run_directory / "final_balls.csv")[1][6] == "rest");
 
   // With when_settled = false the same scene runs to its duration.
   run_scene(load_scene_config(scene_file, {"stop.when_settled=false", "time.duration=0.5"}),
             RunOptions{scene_file.string(), run_directory.string(), 1, {}});
-  const auto full = read_json(run_directory / "summary.json");
+  const auto full = json_of(run_directory / "summary.json");
   CHECK(full["stop_reason"] == "duration");
   CHECK_THAT(full["simulated_time_s"].get<double>(), WithinAbs(0.5, 1e-9));
 }
@@ -185,7 +173,7 @@ TEST_CASE("a run stops when every ball has left the domain", "[fast][run][stop]"
   text += "[domain]\nmin = [-10.0, -10.0, 96.0]\nmax = [10.0, 10.0, 110.0]\n[[ball]]\nposition = [0.0, 0.0, 100.0]\nradius = 0.5\n";
   const auto scene_file = scratch.write("scene.toml", text);
   run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
-  const auto summary = read_json(run_directory / "summary.json");
+  const auto summary = json_of(run_directory / "summary.json");
   CHECK(summary["stop_reason"] == "all_removed");
   // Below z = 96 m after falling 4 m: t = sqrt(8 / g) = 0.903 s, removed within two steps.
   CHECK_THAT(summary["simulated_time_s"].get<double>(), WithinAbs(std::sqrt(8.0 / 9.81), 0.0025));
@@ -225,5 +213,5 @@ TEST_CASE("off a terminal, talus run logs progress lines and no live line", "[fa
   CHECK(result.exit_code == 0);
   CHECK(result.output.find('\r') == std::string::npos);
   CHECK_THAT(result.output, ContainsSubstring("t = 0.5 s of 1 s (50.0 %)"));
-  CHECK_THAT(read_text(run_directory / "run.log"), ContainsSubstring("t = 1 s of 1 s (100.0 %)"));
+  CHECK_THAT(text_of(run_directory / "run.log"), ContainsSubstring("t = 1 s of 1 s (100.0 %)"));
 }

@@ -16,8 +16,10 @@
 
 using namespace talus::pipeline;
 using talus::pipeline::testing::ScratchDirectory;
+using talus::pipeline::testing::json_of;
 using Catch::Matchers::ContainsSubstring;
 using Catch::Matchers::WithinRel;
+using talus::pipeline::testing::csv_rows;
 
 namespace {
 
@@ -51,18 +53,6 @@ radius = 0.5
 )";
 }
 
-std::vector<std::vector<std::string>> read_csv(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(stream, line);) {
-    std::vector<std::string> cells;
-    std::stringstream cells_stream(line);
-    for (std::string cell; std::getline(cells_stream, cell, ',');) cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
 }  // namespace
 
 TEST_CASE("a run writes every output file, none left partial, trajectories on the parabola to 1e-9", "[fast][run]") {
@@ -77,7 +67,7 @@ TEST_CASE("a run writes every output file, none left partial, trajectories on th
   for (const auto& entry : std::filesystem::directory_iterator(run_directory))
     CHECK_THAT(entry.path().filename().string(), !ContainsSubstring(".partial"));
 
-  const auto rows = read_csv(run_directory / "trajectories.csv");
+  const auto rows = csv_rows(run_directory / "trajectories.csv");
   REQUIRE(rows.size() == 12);  // header + t = 0, 0.1, ..., 1.0
   REQUIRE(rows[0][0] == "time_s");
   for (std::size_t r = 1; r < rows.size(); ++r) {
@@ -89,13 +79,12 @@ TEST_CASE("a run writes every output file, none left partial, trajectories on th
   }
 
   // Free flight: no damping acts, the energy total is constant (paper 2.1).
-  const auto energy = read_csv(run_directory / "energy.csv");
+  const auto energy = csv_rows(run_directory / "energy.csv");
   REQUIRE(energy.size() == 12);
   const double first_total = std::stod(energy[1].back());
   for (std::size_t r = 1; r < energy.size(); ++r) CHECK_THAT(std::stod(energy[r].back()), WithinRel(first_total, 1e-9));
 
-  std::ifstream summary_stream(run_directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  const auto summary = json_of(run_directory / "summary.json");
   CHECK(summary["ball_count"] == 1);
   CHECK(summary["steps"] == 1000);
   CHECK_THAT(summary["simulated_time_s"].get<double>(), WithinRel(1.0, 1e-9));
@@ -125,14 +114,13 @@ TEST_CASE("a ball leaving the domain is removed and listed in removed_balls.csv"
   text += "[domain]\nmin = [-10.0, -10.0, 96.0]\nmax = [10.0, 10.0, 110.0]\n";
   const auto scene_file = scratch.write("scene.toml", text);
   run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
-  const auto removed = read_csv(run_directory / "removed_balls.csv");
+  const auto removed = csv_rows(run_directory / "removed_balls.csv");
   REQUIRE(removed.size() == 2);
   CHECK(removed[1][1] == "0");
   CHECK(removed[1].back() == "left the domain");
   // It fell 4 m: t = sqrt(2 * 4 / 9.81) = 0.903 s, removed at the first step below z = 96 m.
   CHECK_THAT(std::stod(removed[1][0]), WithinRel(std::sqrt(8.0 / 9.81), 2e-3));
-  std::ifstream summary_stream(run_directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  const auto summary = json_of(run_directory / "summary.json");
   CHECK(summary["balls_removed"] == 1);
   CHECK(summary["balls_remaining"] == 0);
 }

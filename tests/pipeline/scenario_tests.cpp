@@ -43,11 +43,6 @@ std::size_t line_of(const std::string& text, const std::string& part) {
   return static_cast<std::size_t>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(position), '\n')) + 1;
 }
 
-nlohmann::json read_json(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  return nlohmann::json::parse(stream);
-}
-
 }  // namespace
 
 TEST_CASE("scenarios expand sweeps into named runs and apply their overrides", "[fast][scenario]") {
@@ -116,17 +111,15 @@ TEST_CASE("talus run runs every scenario in its own subdirectory; the exit statu
   CHECK(result.exit_code == 2);  // the one failure is bad input
   for (const char* name : {"base", "friction-0.3", "friction-0.6"}) {
     INFO(name);
-    const auto summary = read_json(runs / name / "summary.json");
+    const auto summary = json_of(runs / name / "summary.json");
     CHECK(summary["scenario"] == name);
     CHECK(summary["ball_count"] == 2);
   }
-  std::ifstream resolved(runs / "friction-0.3" / "resolved_config.toml");
-  std::stringstream resolved_text;
-  resolved_text << resolved.rdbuf();
-  CHECK_THAT(resolved_text.str(), ContainsSubstring("friction = 0.3"));
+  const std::string resolved_text = text_of(runs / "friction-0.3" / "resolved_config.toml");
+  CHECK_THAT(resolved_text, ContainsSubstring("friction = 0.3"));
   CHECK_FALSE(std::filesystem::exists(runs / "unstable" / "summary.json"));
   CHECK_THAT(result.output, ContainsSubstring("scenario 'unstable': FAILED (exit 2"));
-  const auto index = read_json(runs / "scenarios.json");
+  const auto index = json_of(runs / "scenarios.json");
   REQUIRE(index.size() == 4);
   CHECK(index[0]["exit_code"] == 0);
   CHECK(index[3]["name"] == "unstable");
@@ -161,13 +154,6 @@ TEST_CASE("scenario parallelism fills the cores", "[fast][scenario]") {
 }
 
 namespace {
-
-std::string text_of_file(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // Whether process `pid` still runs (a zombie, ended but not yet reaped, does not).
 bool process_running(long pid) {
@@ -212,7 +198,7 @@ void kill_leftovers(const std::filesystem::path& pid_file, const std::string& pa
 }
 
 std::string gate_with_scenarios(const std::string& first, const std::string& second) {
-  return text_of_file(std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml") + "\n[[scenario]]\nname = \"" + first +
+  return text_of(std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml") + "\n[[scenario]]\nname = \"" + first +
          "\"\n\n[[scenario]]\nname = \"" + second + "\"\n";
 }
 
@@ -226,7 +212,7 @@ TEST_CASE("SIGTERM to the parent of a scenario run reaches the running scenario,
   // One scenario at a time: "first" runs and "second" waits. The signal goes to the parent alone,
   // as `kill PID` or a batch system sends it.
   const int outcome = run_scenarios_then(scene, runs, "first", log, pid_file, "kill -TERM \\$pid; wait \\$pid; echo \\$? > '" + status_file.string() + "'");
-  const std::string parent_log = text_of_file(log);
+  const std::string parent_log = text_of(log);
   kill_leftovers(pid_file, parent_log);
   INFO(parent_log);
   REQUIRE(outcome == 0);
@@ -239,7 +225,7 @@ TEST_CASE("SIGTERM to the parent of a scenario run reaches the running scenario,
   CHECK(std::filesystem::exists(runs / "first" / "checkpoint.h5"));
   CHECK_FALSE(std::filesystem::exists(runs / "first" / "summary.json"));
   CHECK_FALSE(std::filesystem::exists(runs / "second"));
-  const auto index = read_json(runs / "scenarios.json");
+  const auto index = json_of(runs / "scenarios.json");
   REQUIRE(index.size() == 2);
   CHECK(index[0]["exit_code"] == 143);
   CHECK(index[1]["exit_code"] == -1);  // never started
@@ -256,7 +242,7 @@ TEST_CASE("a scenario whose parent is killed (SIGKILL) stops with its checkpoint
   const int outcome = run_scenarios_then(scene, runs, "only", log, pid_file,
                                          "kill -KILL \\$pid; for i in \\$(seq 600); do [ -e '" + checkpoint.string() +
                                              "' ] && break; sleep 0.1; done; sleep 0.5");
-  const std::string parent_log = text_of_file(log);
+  const std::string parent_log = text_of(log);
   const std::vector<long> children = scenario_pids(parent_log);
   const bool child_ran_on = !children.empty() && process_running(children[0]);
   kill_leftovers(pid_file, parent_log);

@@ -14,6 +14,7 @@
 
 using namespace talus::pipeline;
 using talus::pipeline::testing::run_talus;
+using talus::pipeline::testing::text_of;
 
 namespace {
 
@@ -42,12 +43,10 @@ TEST_CASE("every config under configs/ validates", "[fast]") {
 }
 
 TEST_CASE("configs/README.md is the generated schema reference", "[fast]") {
-  std::ifstream stream(configs_directory / "README.md", std::ios::binary);
-  std::ostringstream committed;
-  committed << stream.rdbuf();
+  const std::string committed = text_of(configs_directory / "README.md");
   INFO("configs/README.md is out of date; regenerate it with: build/talus validate --print-schema-markdown > "
        "configs/README.md");
-  CHECK(committed.str() == config_reference_markdown());
+  CHECK(committed == config_reference_markdown());
   CHECK(run_talus("validate --print-schema-markdown").output == config_reference_markdown());
 }
 

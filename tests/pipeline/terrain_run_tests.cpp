@@ -24,13 +24,15 @@
 #include <sstream>
 
 using namespace talus::pipeline;
+using talus::pipeline::testing::json_of;
 using talus::pipeline::testing::ScratchDirectory;
+using talus::pipeline::testing::text_of;
 
 namespace {
 
 using talus::test::utm_33_north_prj;
-constexpr int columns = talus::test::slope_columns, rows = talus::test::slope_rows;
-constexpr double cell = talus::test::slope_cell, west = talus::test::slope_west, south = talus::test::slope_south;  // m
+constexpr int rows = talus::test::slope_rows;
+constexpr double cell = talus::test::slope_cell, west = talus::test::slope_west;  // m
 
 // The terrain and detachment grids with their CRS files, in the scratch folder.
 void write_slope_rasters(const ScratchDirectory& scratch) {
@@ -49,29 +51,7 @@ duration = 3.0
 [output]
 directory = ")" + run_directory.string() + R"("
 trajectory_interval = 3.0
-[[material]]
-name = "rock"
-density = 2650.0
-[contact.ball_ball]
-normal_stiffness = 4e8
-shear_stiffness = 3e8
-friction = 0.5
-[contact.ball_wall]
-normal_stiffness = 4e8
-shear_stiffness = 3e8
-friction = 0.3
-[effects.gravity]
-[effects.viscous_damping.ball_wall]
-restitution = 0.5
-[terrain]
-dtm = "terrain.asc"
-detachment = "detachment.asc"
-mesh_tolerance = 0.2
-[release]
-r_min = 1.5
-r_max = 2.0
-ball_count = 12
-)";
+)" + talus::test::slope_scene_sections(0.3, 0.5);
 }
 
 std::vector<std::vector<double>> trajectory_rows(const std::filesystem::path& file) {
@@ -97,8 +77,7 @@ TEST_CASE("a terrain scene is ingested, meshed, packed and its released mass sli
   const auto scene_file = scratch.write("scene.toml", scene_text(run_directory));
   run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
 
-  std::ifstream summary_stream(run_directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  const auto summary = json_of(run_directory / "summary.json");
   CHECK(summary["ball_count"] == 12);
   CHECK(std::filesystem::exists(run_directory / "sliding_surface.ply"));
   const auto rows_read = trajectory_rows(run_directory / "trajectories.csv");
@@ -123,10 +102,7 @@ TEST_CASE("the packed release is cached: reused when only run-out parameters cha
     auto all = overrides;
     all.push_back("output.directory=\"" + (scratch.path() / name).string() + "\"");
     run_scene(load_scene_config(scene_file, all), RunOptions{scene_file.string(), (scratch.path() / name).string(), 1, {}});
-    std::ifstream log(scratch.path() / name / "run.log");
-    std::stringstream text;
-    text << log.rdbuf();
-    return text.str();
+    return text_of(scratch.path() / name / "run.log");
   };
   using Catch::Matchers::ContainsSubstring;
   CHECK_THAT(run("first", {}), !ContainsSubstring("reused the packed release"));
@@ -147,10 +123,8 @@ TEST_CASE("terrain.area_of_interest clips the inputs", "[fast][run][terrain]") {
   text += "[terrain.area_of_interest]\nmin_x = 500000.0\nmin_y = 6000000.0\nmax_x = 500150.0\nmax_y = 6000120.0\n";
   const auto scene_file = scratch.write("scene.toml", text);
   run_scene(load_scene_config(scene_file), RunOptions{scene_file.string(), run_directory.string(), 1, {}});
-  std::ifstream log(run_directory / "run.log");
-  std::stringstream log_text;
-  log_text << log.rdbuf();
-  CHECK_THAT(log_text.str(), Catch::Matchers::ContainsSubstring("30 x 24 cells"));
+  const std::string log_text = text_of(run_directory / "run.log");
+  CHECK_THAT(log_text, Catch::Matchers::ContainsSubstring("30 x 24 cells"));
 }
 
 TEST_CASE("the sliding surface keeps full resolution along the shoreline", "[fast][run][terrain]") {
@@ -211,8 +185,7 @@ TEST_CASE("bonds are made at the release of a terrain scene, at every contact of
       ++pairs;
       worst = std::max(worst, std::abs(distance(12) - distance(0)));
     }
-  std::ifstream summary_stream(run_directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  const auto summary = json_of(run_directory / "summary.json");
   INFO(pairs << " pairs in contact at the release; bonded pairs' distances changed by up to " << worst << " m");
   CHECK(pairs > 0);
   CHECK(summary.at("intact_bonds_start") == pairs);
@@ -229,10 +202,7 @@ TEST_CASE("bonds are made at the release of a terrain scene, at every contact of
 namespace {
 
 std::string log_of(const std::filesystem::path& run_directory) {
-  std::ifstream log(run_directory / "run.log");
-  std::stringstream text;
-  text << log.rdbuf();
-  return text.str();
+  return text_of(run_directory / "run.log");
 }
 
 }  // namespace
@@ -289,8 +259,7 @@ TEST_CASE("a tiny terrain scene runs end to end and every file of its run direct
   // resolved_config.toml: a valid scene of its own.
   CHECK(load_scene_config(run_directory / "resolved_config.toml").release->ball_count == 12);
   CHECK_THAT(log_of(run_directory), Catch::Matchers::ContainsSubstring("stopped at t = "));
-  std::ifstream summary_stream(run_directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  const auto summary = json_of(run_directory / "summary.json");
   for (const char* key : {"ball_count", "steps", "time_step_s", "simulated_time_s", "wall_time_s", "runout_duration_95_s",
                           "runout_duration_100_s", "max_ball_speed_m_s", "travel_angle_mass_centre_deg",
                           "travel_angle_farthest_5pct_deg", "deposit_area_m2", "deposit_cell_size_m", "stop_reason"}) {

@@ -4,6 +4,9 @@
 #pragma once
 
 #include "pipeline/config.hpp"
+#include "support/file_text.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <string>
@@ -44,6 +47,14 @@ struct CommandResult {
 
 // Runs `talus ARGUMENTS` through the shell (arguments are passed as written).
 CommandResult run_talus(const std::string& arguments);
+
+using talus::test::text_of;  // a file's whole content, byte for byte
+
+// A JSON file, parsed (throws when it is missing or malformed).
+nlohmann::json json_of(const std::filesystem::path& file);
+
+// A comma-separated file's rows, header first, split at every comma (no quoting).
+std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& file);
 
 // A minimal valid scene: materials, contact stiffnesses, a floor and two balls.
 std::string minimal_scene();

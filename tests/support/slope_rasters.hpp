@@ -2,9 +2,11 @@
 // a 30 % slope falling to the east on a 48 x 24 grid of 5 m cells in UTM 33N,
 // as ESRI ASCII grids with their .prj, and a detachment up to 8 m below it in
 // a block near the top (8 m deep at the head scarp, daylighting downslope: a
-// 50 % sliding plane), so the released mass can slide out.
+// 50 % sliding plane), so the released mass can slide out. Also the scene
+// sections that the tests running on it share.
 #pragma once
 
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -32,6 +34,24 @@ inline std::string slope_grid(bool detachment, double offset = 0.0) {
       if (detachment && column >= 4 && column < 12 && row >= 8 && row < 16) z -= 12.0 - column;  // m
       text << z << (column + 1 < slope_columns ? " " : "\n");
     }
+  return text.str();
+}
+
+// The TOML sections the slope's run tests share, after each test's own [scene], [time] and [output]:
+// rock of 2650 kg/m3, contact stiffnesses of 4e8 / 3e8 N/m, gravity, a wall restitution of 0.5, the
+// rasters terrain.EXT and detachment.EXT meshed at 0.2 m, and a release of 12 balls of 1.5-2 m.
+// A ball-ball friction left out takes the scene default. Each test appends its own tables after it.
+inline std::string slope_scene_sections(double ball_wall_friction, std::optional<double> ball_ball_friction,
+                                        const std::string& raster_extension = "asc") {
+  std::ostringstream text;
+  text << "[[material]]\nname = \"rock\"\ndensity = 2650.0\n"
+       << "[contact.ball_ball]\nnormal_stiffness = 4e8\nshear_stiffness = 3e8\n";
+  if (ball_ball_friction) text << "friction = " << *ball_ball_friction << "\n";
+  text << "[contact.ball_wall]\nnormal_stiffness = 4e8\nshear_stiffness = 3e8\nfriction = " << ball_wall_friction << "\n"
+       << "[effects.gravity]\n[effects.viscous_damping.ball_wall]\nrestitution = 0.5\n"
+       << "[terrain]\ndtm = \"terrain." << raster_extension << "\"\ndetachment = \"detachment." << raster_extension
+       << "\"\nmesh_tolerance = 0.2\n"
+       << "[release]\nr_min = 1.5\nr_max = 2.0\nball_count = 12\n";
   return text.str();
 }
 
