@@ -50,7 +50,7 @@ int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const B
   std::printf("%s\n", scene.description.c_str());
   std::printf("threads: %d, skin: %g m, spatial sort every %u rebuilds (0: never), effects off: %s, contact law: %s%s%s%s\n", options.threads, scene.settings.skin, scene.settings.sort_interval,
               disabled_list(options).c_str(),
-              scene.contact.normal_law.c_str(), scene.contact.tangential_law == "none" ? "" : "+coulomb_spring",
+              scene.contact.normal_law.c_str(), scene.contact.tangential_law == "none" ? "" : ("+" + scene.contact.tangential_law).c_str(),
               scene.contact.viscous_damping ? (options.zero_damping_ratios ? "+viscous_damping (ratios 0)" : "+viscous_damping") : "",
               scene.contact.rolling_spring ? "+rolling_spring" : "");
   std::fflush(stdout);

@@ -16,7 +16,11 @@ struct BenchmarkOptions {
   double skin = 0.0;                          // m, Verlet skin of the neighbour lists; 0: the benchmark's own
   long sort_interval = -1;                    // rebuilds between spatial sorts (0: never); -1: the benchmark's own
   bool zero_damping_ratios = false;           // viscous damping on with both ratios 0: the dashpot's arithmetic at undamped dynamics
+  std::string contact_law = "linear";         // "linear" (linear spring, Coulomb spring) or "hertz" (Hertz, Mindlin): see bench_laws
 };
+
+// The contact-law families a benchmark can run with (BenchmarkOptions::contact_law).
+inline const std::vector<std::string> bench_laws = {"linear", "hertz"};
 
 // Names of the registered benchmarks, for `talus bench --help` and errors.
 std::vector<std::string> benchmark_names();

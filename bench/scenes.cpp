@@ -34,9 +34,12 @@ double unit_random(std::uint64_t& state) {
 
 dem::ContactSetup bench_contact_setup(const BenchmarkOptions& options, RollingModel rolling) {
   check_disabled_names(options);
+  if (std::find(bench_laws.begin(), bench_laws.end(), options.contact_law) == bench_laws.end())
+    throw std::invalid_argument("unknown contact law '" + options.contact_law + "'; valid: linear, hertz");
+  const bool hertz = options.contact_law == "hertz";
   dem::ContactSetup setup;
-  setup.normal_law = "linear";
-  setup.tangential_law = disabled(options, "shear_spring") ? "none" : "coulomb_spring";
+  setup.normal_law = hertz ? "hertz" : "linear";
+  setup.tangential_law = disabled(options, "shear_spring") ? "none" : hertz ? "mindlin" : "coulomb_spring";
   setup.viscous_damping = !disabled(options, "viscous_damping");
   setup.rolling_spring = rolling == RollingModel::rolling_spring && !disabled(options, "rolling_resistance");
   const double beta = dem::damping_ratio_from_restitution(0.5);
@@ -47,6 +50,11 @@ dem::ContactSetup bench_contact_setup(const BenchmarkOptions& options, RollingMo
   setup.ball_wall.normal_stiffness = 5e8;
   setup.ball_wall.shear_stiffness = 4e8;
   for (auto* family : {&setup.ball_ball, &setup.ball_wall}) {
+    // Hertz: E = 5 GPa (balls and walls), nu = 0.25. A ball of r = 0.4 m (2650 kg/m3) striking a wall
+    // or a like ball head-on at 20 m/s then meets 2 E* sqrt(R* delta) = 5.9e8 / 3.9e8 N/m at its
+    // deepest overlap (E* = E / (2 (1 - nu^2)); R* = r or r / 2): about the linear laws' 5e8 N/m.
+    family->youngs_modulus = 5e9;
+    family->poisson_ratio = 0.25;
     family->friction = 0.5;
     family->normal_damping_ratio = setup.viscous_damping && !options.zero_damping_ratios ? beta : 0.0;
     family->shear_damping_ratio = setup.viscous_damping && !options.zero_damping_ratios ? beta : 0.0;

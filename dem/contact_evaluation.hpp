@@ -186,8 +186,28 @@ struct ComposedLaw {
     }
   }
 
+  // The Hertz and Mindlin parts read sqrt(R* delta) from the input: computed here, once a contact.
+  static constexpr bool uses_contact_radius = Normal::uses_contact_radius || Tangential::uses_contact_radius;
+  static ContactInput with_contact_radius(const ContactInput& c) {
+    ContactInput prepared = c;
+    prepared.contact_radius = std::sqrt(c.effective_radius * c.overlap);
+    return prepared;
+  }
+
   static ContactOutput evaluate(const ContactInput& c, History& h, const DampingOptions& options, double dt,
                                 DissipationTally& tally) {
+    if constexpr (uses_contact_radius) return evaluate_prepared(with_contact_radius(c), h, options, dt, tally);
+    else return evaluate_prepared(c, h, options, dt, tally);
+  }
+
+  static double stored_energy(const ContactInput& c, const History& h) {
+    if constexpr (uses_contact_radius) return stored_energy_prepared(with_contact_radius(c), h);
+    else return stored_energy_prepared(c, h);
+  }
+
+ private:
+  static ContactOutput evaluate_prepared(const ContactInput& c, History& h, const DampingOptions& options, double dt,
+                                         DissipationTally& tally) {
     const double approach_speed = c.relative_velocity.dot(c.normal);
     const double root_mass = Damped ? std::sqrt(c.effective_mass) : 0.0;  // kg^(1/2), for both dashpots
     const double normal = normal_force(c, h, approach_speed, root_mass, options, dt, tally);
@@ -196,7 +216,7 @@ struct ComposedLaw {
     return {tangential - normal * c.normal, rolling_moment(c, h, normal, dt, tally), normal};
   }
 
-  static double stored_energy(const ContactInput& c, const History& h) {
+  static double stored_energy_prepared(const ContactInput& c, const History& h) {
     double energy = Normal::elastic_energy(c);
     if constexpr (Tangential::enabled) energy += Tangential::energy(h.tangential, c);
     if constexpr (Rolling) {

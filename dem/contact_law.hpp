@@ -10,6 +10,7 @@
 #include "dem/particles.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 
 namespace talus::dem {
@@ -39,6 +40,10 @@ struct ContactInput {
   double effective_mass;       // kg: m1 m2 / (m1 + m2), or m for a wall
   double effective_radius;     // m: r1 r2 / (r1 + r2), or r for a wall
   const PairCoefficients* coefficients;
+  // sqrt(R* delta), m: the Hertz contact radius, on which the Hertz and Mindlin parts' forces and
+  // stiffnesses all depend. Set by ComposedLaw's entry points for a law with such a part (one
+  // square root a contact instead of five); 0 otherwise.
+  double contact_radius = 0.0;
 };
 
 struct ContactOutput {
@@ -88,6 +93,7 @@ struct VectorState {
 // ---- normal parts ----------------------------------------------------------
 struct LinearNormal {
   static constexpr const char* name = "linear";
+  static constexpr bool uses_contact_radius = false;
   static double elastic_force(const ContactInput& c) { return c.coefficients->normal_stiffness * c.overlap; }
   static double stiffness(const ContactInput& c) { return c.coefficients->normal_stiffness; }
   // Paper Eq. 7: C = 2 beta sqrt(m k), as (2 beta sqrt(k)) sqrt(m) with the bracket resolved once.
@@ -97,12 +103,18 @@ struct LinearNormal {
 
 struct HertzNormal {
   static constexpr const char* name = "hertz";
-  // F = 4/3 E* sqrt(R*) delta^(3/2) (Hertz 1882).
+  static constexpr bool uses_contact_radius = true;
+  // F = 4/3 E* sqrt(R*) delta^(3/2) (Hertz 1882), written as 4/3 E* a delta with a = sqrt(R* delta)
+  // (ContactInput::contact_radius): std::pow took a fifth of a Hertz pile's time.
   static double elastic_force(const ContactInput& c) {
-    return 4.0 / 3.0 * c.coefficients->effective_youngs * std::sqrt(c.effective_radius) * std::pow(c.overlap, 1.5);
+    assert(c.contact_radius > 0.0);
+    return 4.0 / 3.0 * c.coefficients->effective_youngs * c.contact_radius * c.overlap;
   }
   // Tangent stiffness S_n = 2 E* sqrt(R* delta).
-  static double stiffness(const ContactInput& c) { return 2.0 * c.coefficients->effective_youngs * std::sqrt(c.effective_radius * c.overlap); }
+  static double stiffness(const ContactInput& c) {
+    assert(c.contact_radius > 0.0);
+    return 2.0 * c.coefficients->effective_youngs * c.contact_radius;
+  }
   // Tsuji et al. (1992) dashpot as in LIGGGHTS: C = 2 sqrt(5/6) beta sqrt(S_n m*).
   static double dashpot(const ContactInput& c, double root_mass) {
     return 2.0 * std::sqrt(5.0 / 6.0) * c.coefficients->normal_damping_ratio * std::sqrt(stiffness(c)) * root_mass;
@@ -115,6 +127,7 @@ struct NoTangential {
   static constexpr const char* name = "none";
   using State = EmptyState;
   static constexpr bool enabled = false;
+  static constexpr bool uses_contact_radius = false;
   static constexpr bool stiffness_varies = false;
 };
 
@@ -124,6 +137,7 @@ struct CoulombSpring {
   static constexpr const char* name = "coulomb_spring";
   using State = VectorState;  // shear force on ball i, N
   static constexpr bool enabled = true;
+  static constexpr bool uses_contact_radius = false;
   static double stiffness(const ContactInput& c) { return c.coefficients->shear_stiffness; }
   static constexpr bool stiffness_varies = false;
   static Vector3 spring_force(State& s, const ContactInput& c, const Vector3& tangential_velocity, double dt, double& /*stiffness_change*/) {
@@ -149,7 +163,12 @@ struct MindlinTangential {
     void flip() { value = -value; }
   };
   static constexpr bool enabled = true;
-  static double stiffness(const ContactInput& c) { return 8.0 * c.coefficients->effective_shear * std::sqrt(c.effective_radius * c.overlap); }
+  static constexpr bool uses_contact_radius = true;
+  // k_t = 8 G* sqrt(R* delta) (ContactInput::contact_radius).
+  static double stiffness(const ContactInput& c) {
+    assert(c.contact_radius > 0.0);
+    return 8.0 * c.coefficients->effective_shear * c.contact_radius;
+  }
   static constexpr bool stiffness_varies = true;
   // stiffness_change, J: what the step's change of k_t took from the spring's energy beyond the
   // work of the step's mean force, -(F_old + F_new) . v_t dt / 2 - (E_new - E_old) with

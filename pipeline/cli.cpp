@@ -192,6 +192,10 @@ void define_commands(CLI::App& app, Arguments& arguments) {
   bench_command->add_option("--sort", options.sort_interval,
                             "Spatial sort of the balls every this many neighbour rebuilds (0: never; default: the benchmark's own)")
       ->check(non_negative_integer());
+  bench_command->add_option("--law", options.contact_law,
+                            "Contact laws: linear (spring, Coulomb spring) or hertz (Hertz, Mindlin; E chosen for the linear laws' stiffness at impact)")
+      ->check(CLI::IsMember(talus::bench::bench_laws))
+      ->capture_default_str();
   auto& study = arguments.accuracy;
   bench_command->add_option("--plan", study.plan_file, "accuracy: the study's plan (scene and knobs)")->capture_default_str();
   bench_command->add_option("-o,--output", study.output_directory, "accuracy: output directory (tables, figures, runs)")->capture_default_str();

@@ -135,6 +135,21 @@ TEST_CASE("talus bench with an unknown benchmark exits with 2", "[fast]") {
   CHECK(contains(result.output, "no_such_benchmark"));
 }
 
+TEST_CASE("talus bench --law runs a benchmark with the Hertz-Mindlin laws; an unknown law exits with 2", "[fast]") {
+  const auto hertz = run_talus("bench slope --law hertz --scale 0.05 --steps 20");
+  INFO(hertz.output);
+  CHECK(hertz.exit_code == 0);
+  CHECK(contains(hertz.output, "contact law: hertz+mindlin+viscous_damping"));
+  CHECK(contains(hertz.output, "particle-steps/s: "));
+  const auto linear = run_talus("bench slope --scale 0.05 --steps 20");
+  CHECK(contains(linear.output, "contact law: linear+coulomb_spring+viscous_damping"));
+  const auto unknown = run_talus("bench slope --law hooke");
+  INFO(unknown.output);
+  CHECK(unknown.exit_code == 2);
+  CHECK(contains(unknown.output, "hooke"));
+  CHECK(contains(unknown.output, "hertz"));
+}
+
 TEST_CASE("talus validate reads a [terrain] scene's rasters, and a corrupt DTM exits with 2", "[fast]") {
   ScratchDirectory scratch;
   const std::filesystem::path olinda = std::filesystem::path(TALUS_TEST_DATA_DIR) / "olinda_dem_utm25s.tif";
