@@ -14,26 +14,6 @@
 
 namespace talus::pipeline::testing {
 
-ScratchDirectory::ScratchDirectory() {
-  static std::atomic<int> counter{0};
-  std::random_device random;
-  path_ = std::filesystem::temp_directory_path() /
-          ("talus-test-" + std::to_string(random()) + "-" + std::to_string(counter++));
-  std::filesystem::create_directories(path_);
-}
-
-ScratchDirectory::~ScratchDirectory() {
-  std::error_code ignored;
-  std::filesystem::remove_all(path_, ignored);
-}
-
-std::filesystem::path ScratchDirectory::write(const std::filesystem::path& relative, const std::string& text) const {
-  const auto file = path_ / relative;
-  std::filesystem::create_directories(file.parent_path());
-  std::ofstream(file, std::ios::binary) << text;
-  return file;
-}
-
 std::vector<ConfigDiagnostic> diagnostics_of(const std::string& text, const std::vector<std::string>& overrides,
                                              const std::filesystem::path& source) {
   try {

@@ -5,6 +5,7 @@
 
 #include "pipeline/config.hpp"
 #include "support/file_text.hpp"
+#include "support/scratch_directory.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -14,21 +15,7 @@
 
 namespace talus::pipeline::testing {
 
-// A fresh directory under the system's temporary folder, removed on destruction.
-class ScratchDirectory {
- public:
-  ScratchDirectory();
-  ~ScratchDirectory();
-  ScratchDirectory(const ScratchDirectory&) = delete;
-  ScratchDirectory& operator=(const ScratchDirectory&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-  // Writes `text` to path()/relative (creating folders) and returns the full path.
-  std::filesystem::path write(const std::filesystem::path& relative, const std::string& text) const;
-
- private:
-  std::filesystem::path path_;
-};
+using talus::test::ScratchDirectory;  // a fresh directory for one test, removed at its end
 
 // The diagnostics of a scene that must fail to load; fails the test when it loads.
 std::vector<ConfigDiagnostic> diagnostics_of(const std::string& text, const std::vector<std::string>& overrides = {},

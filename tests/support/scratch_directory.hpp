@@ -1,8 +1,11 @@
 // A fresh directory under the system temp directory for one test case,
-// removed (with its contents) when the test case ends. Names carry the
-// process id and a random suffix, so tests running in parallel never share one.
+// removed (with its contents) when the test case ends. Names carry the label,
+// the process id, a random number and a counter, so tests running in parallel
+// (or one test's several directories) never share one. One class for every
+// stage's tests.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -13,10 +16,11 @@ namespace talus::test {
 
 class ScratchDirectory {
  public:
-  explicit ScratchDirectory(const std::string& label) {
+  explicit ScratchDirectory(const std::string& label = "test") {
+    static std::atomic<int> counter{0};
     std::random_device entropy;
-    const std::string name = "talus-" + label + "-" + std::to_string(::getpid()) + "-" +
-                             std::to_string(entropy());
+    const std::string name = "talus-" + label + "-" + std::to_string(::getpid()) + "-" + std::to_string(entropy()) + "-" +
+                             std::to_string(counter++);
     path_ = std::filesystem::temp_directory_path() / name;
     std::filesystem::create_directories(path_);
   }
@@ -27,14 +31,16 @@ class ScratchDirectory {
   ScratchDirectory(const ScratchDirectory&) = delete;
   ScratchDirectory& operator=(const ScratchDirectory&) = delete;
 
+  const std::filesystem::path& path() const { return path_; }
+
   // Full path of `file_name` inside the directory.
   std::string file(const std::string& file_name) const { return (path_ / file_name).string(); }
 
-  // Writes `bytes` to `file_name` and returns its full path.
-  std::string write(const std::string& file_name, const std::string& bytes) const {
-    const std::string full_path = file(file_name);
-    std::ofstream stream(full_path, std::ios::binary);
-    stream << bytes;
+  // Writes `bytes` to path()/relative (creating its folders) and returns the full path.
+  std::filesystem::path write(const std::filesystem::path& relative, const std::string& bytes) const {
+    const std::filesystem::path full_path = path_ / relative;
+    std::filesystem::create_directories(full_path.parent_path());
+    std::ofstream(full_path, std::ios::binary) << bytes;
     return full_path;
   }
 
