@@ -254,7 +254,7 @@ class ComposedContactModel final : public ContactModel {
     double energy = Law::held_spring_energy(history, coefficients, effective_radius);
     if (overlap > 0.0) {
       const ContactInput input{Vector3::UnitZ(), overlap, Vector3::Zero(), Vector3::Zero(), 0.0, effective_radius, &coefficients};
-      energy += Law::NormalPart::elastic_energy(input);
+      energy += Law::normal_spring_energy(input);
     }
     return energy;
   }

@@ -205,6 +205,12 @@ struct ComposedLaw {
     else return stored_energy_prepared(c, h);
   }
 
+  // The normal spring's energy alone, J (what a removal that ends the contact takes with it).
+  static double normal_spring_energy(const ContactInput& c) {
+    if constexpr (uses_contact_radius) return Normal::elastic_energy(with_contact_radius(c));
+    else return Normal::elastic_energy(c);
+  }
+
  private:
   static ContactOutput evaluate_prepared(const ContactInput& c, History& h, const DampingOptions& options, double dt,
                                          DissipationTally& tally) {

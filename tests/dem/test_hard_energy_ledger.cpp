@@ -188,6 +188,10 @@ TEST_CASE("a damped contact that ends while sliding releases its spring's energy
     const double pressing_force = on_wall ? mass * 9.81 : press;
     const double tolerance = ending == Ending::balls_part ? 1e-4 * kinetic : 2.0 * 0.3 * pressing_force * v0 * sim.time_step();
     CHECK(std::abs(e.total() - initial) < tolerance);
+    // The Hertz pair's normal spring, booked at the removal through the law's own entry point (which
+    // sets the contact radius the Hertz force is written with): left out, the error is 1.4e-3 KE0
+    // (measured), inside the tolerance above.
+    if (!is_linear && ending == Ending::ball_of_pair_removed) CHECK(std::abs(e.total() - initial) < 1e-3 * kinetic);
   }
   }
 }
