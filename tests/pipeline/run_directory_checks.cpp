@@ -93,15 +93,8 @@ int h5dump_exit_code(const std::filesystem::path& file) {
 }
 
 std::vector<std::vector<std::string>> read_consistent_csv(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  REQUIRE(stream.good());
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(stream, line);) {
-    std::vector<std::string> cells;
-    std::stringstream cells_stream(line);
-    for (std::string cell; std::getline(cells_stream, cell, ',');) cells.push_back(cell);
-    rows.push_back(cells);
-  }
+  REQUIRE(std::ifstream(file).good());
+  const std::vector<std::vector<std::string>> rows = csv_rows(file);
   REQUIRE_FALSE(rows.empty());
   for (const auto& row : rows) {
     INFO(file.string());
