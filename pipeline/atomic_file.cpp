@@ -33,11 +33,15 @@ std::uint64_t AtomicFile::flushed_length() {
   return static_cast<std::uint64_t>(stream_.tellp());
 }
 
-void AtomicFile::commit() {
+void AtomicFile::close() {
   stream_.flush();
   const bool good = static_cast<bool>(stream_);
   stream_.close();
   if (!good) throw InputError(fmt::format("writing '{}' failed (disk full?)", partial_path_.string()));
+}
+
+void AtomicFile::commit() {
+  close();
   std::error_code error;
   std::filesystem::rename(partial_path_, final_path_, error);
   if (error) throw InputError(fmt::format("cannot rename '{}' to '{}': {}", partial_path_.string(), final_path_.string(), error.message()));

@@ -24,7 +24,10 @@ class AtomicFile {
   // Flushes and returns the bytes written so far (what a checkpoint records).
   std::uint64_t flushed_length();
   std::ofstream& stream() { return stream_; }
-  // Flushes, closes and renames; throws InputError naming the file on failure.
+  // Flushes and closes, leaving the .partial name (a run's outputs are renamed
+  // together: StagedOutputs); throws InputError naming the file on failure.
+  void close();
+  // close(), then renames to the final name; throws InputError naming the file on failure.
   void commit();
   const std::filesystem::path& path() const { return final_path_; }
 

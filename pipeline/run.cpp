@@ -6,6 +6,9 @@
 // their intervals and reporting progress. At the end: final_balls.csv,
 // removed_balls.csv and summary.json with the run-out figures, and the
 // contributions' own files. The log goes to the console and to run.log.
+// Every output but resolved_config.toml is written under a .partial name
+// and renamed with the others only when the run is complete (StagedOutputs),
+// summary.json and run.log last.
 #include "pipeline/run.hpp"
 
 #include "mesh/mesh_io.hpp"
@@ -31,6 +34,7 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <set>
 #include <unistd.h>
 
 namespace talus::pipeline {
@@ -55,6 +59,18 @@ std::string file_name_of(std::string name) {
   for (char& c : name)
     if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '_';
   return name;
+}
+
+// The mesh walls as PLY files, for ParaView and MeshLab: <wall name>.ply (with
+// _2, _3, ... when two names give the same file name, as "a b" and "a_b").
+void write_wall_meshes(const dem::Simulation& sim, StagedOutputs& staged) {
+  std::set<std::string> used;
+  for (const dem::Wall& wall : sim.walls()) {
+    if (wall.kind != dem::Wall::Kind::mesh) continue;
+    std::string name = file_name_of(wall.name);
+    for (int copy = 2; !used.insert(name).second; ++copy) name = fmt::format("{}_{}", file_name_of(wall.name), copy);
+    mesh::write_ply(wall.mesh->mesh(), staged.stage(name + ".ply").string());
+  }
 }
 
 struct RunLoggers {
@@ -145,14 +161,15 @@ class RunRecorder {
     return finish_stepping("duration");
   }
 
-  void finish(const std::string& reason, const RunLoggers& logs) {
+  // Writes the end-of-run files and stages them in `staged`, summary.json last.
+  void finish(const std::string& reason, const RunLoggers& logs, StagedOutputs& staged) {
     spdlog::logger& log = *logs.both;
     const std::vector<BallOutcome> outcomes = tracker_.outcomes(sim_);
-    write_final_balls(directory_ / "final_balls.csv", outcomes);
-    if (snapshots_) snapshots_->commit();
+    write_final_balls(outcomes, staged);
+    if (snapshots_) snapshots_->finish(staged);
     SummaryFigures figures = base_figures(reason);
     add_runout_figures(outcomes, figures);
-    for (auto& contribution : contributions_) contribution->finish(sim_, directory_, figures);
+    for (auto& contribution : contributions_) contribution->finish(sim_, staged, figures);
     log.info("stopped at t = {:.4g} s ({}): {} steps in {:.3g} s, {} balls removed, {} snapshots; outputs in {}", sim_.time(), reason,
              sim_.step_count(), wall_seconds_, sim_.removed_balls().size(), snapshots_ ? snapshots_->snapshot_count() : 0,
              directory_.string());
@@ -161,7 +178,7 @@ class RunRecorder {
                "e.g. resting in a concave fan of a TIN; the deepest were kept)", sim_.dropped_wall_contacts(),
                dem::WallContactTable::capacity);
     logs.check_written();  // a run whose log was lost is not complete: no summary.json
-    outputs_.finish(sim_, figures.json());
+    outputs_.finish(sim_, figures.json(), staged);
   }
 
  private:
@@ -306,7 +323,8 @@ class RunRecorder {
 void run_scene(const SceneConfig& config, const RunOptions& options, const ResumePoint* resume) {
   const std::filesystem::path directory = options.run_directory.empty() ? config.output.directory : std::filesystem::path(options.run_directory);
   std::filesystem::create_directories(directory);
-  write_file_atomically(directory / "resolved_config.toml", config.resolved_toml);
+  write_file_atomically(directory / "resolved_config.toml", config.resolved_toml);  // kept by a failed run, to read its scene
+  StagedOutputs staged(directory);
   const auto log_partial = directory / "run.log.partial";
   RunLoggers logs = run_loggers(log_partial, resume != nullptr);
   const InterruptHandlerScope interrupt_scope;  // Ctrl-C and SIGTERM: checkpoint and stop at the end of the step
@@ -330,20 +348,20 @@ void run_scene(const SceneConfig& config, const RunOptions& options, const Resum
                                                    config.stop.rest_speed, config.stop.rest_time)
                                      : std::string("at the duration"));
 
-  for (const dem::Wall& wall : sim.walls())  // the wall meshes, for ParaView and MeshLab
-    if (wall.kind == dem::Wall::Kind::mesh) mesh::write_ply(wall.mesh->mesh(), (directory / (file_name_of(wall.name) + ".ply")).string());
+  write_wall_meshes(sim, staged);
   if (resume)
     log->info("resuming from {} at t = {:.6g} s (step {}), {} thread(s)", (directory / checkpoint_file_name).string(), resume->metadata.time,
               resume->metadata.steps, resume->metadata.threads);
   RunRecorder recorder(config, directory, sim, std::move(water), logs, options, resume);
   const std::string reason = recorder.run();
-  recorder.finish(reason, logs);
-  std::error_code ignored;
-  std::filesystem::remove(directory / checkpoint_file_name, ignored);  // the run is complete: nothing to resume
+  recorder.finish(reason, logs, staged);
   logs.check_written();
   logs = {};
   log.reset();
-  std::filesystem::rename(log_partial, directory / "run.log");
+  staged.add(directory / "run.log");
+  staged.publish();  // every output under its final name at once
+  std::error_code ignored;
+  std::filesystem::remove(directory / checkpoint_file_name, ignored);  // the run is complete: nothing to resume
 }
 
 void resume_run(const std::string& run_directory) {

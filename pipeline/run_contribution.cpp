@@ -44,7 +44,7 @@ class BondsContribution final : public RunContribution {
  public:
   explicit BondsContribution(const dem::BondEffect& bonds) : bonds_(bonds) {}
   std::string name() const override { return "bonds"; }
-  void finish(const dem::Simulation&, const std::filesystem::path&, SummaryFigures& figures) override {
+  void finish(const dem::Simulation&, StagedOutputs&, SummaryFigures& figures) override {
     figures.set("intact_bonds_start", static_cast<std::int64_t>(bonds_.initial_count()));
     figures.set("intact_bonds_end", static_cast<std::int64_t>(bonds_.intact_count()));
     figures.set("bond_breaks", static_cast<std::int64_t>(bonds_.breaks().size()));

@@ -2,8 +2,8 @@
 // bonds, ...) take part in a run without run.cpp knowing them: each one is
 // told about every step, may say which balls have entered the water (they
 // then count as finished for the stop criterion and are "water" in
-// final_balls.csv), writes its own files at the end and adds its figures to
-// summary.json. make_run_contributions builds only those the scene switches
+// final_balls.csv), writes its own files at the end (staged, to be renamed
+// with the run's other outputs) and adds its figures to summary.json. make_run_contributions builds only those the scene switches
 // on, so a scene without them pays nothing.
 //
 // Keys a contribution adds are the contract's (SI units in the name):
@@ -14,6 +14,7 @@
 
 #include "dem/simulation.hpp"
 #include "pipeline/config.hpp"
+#include "pipeline/staged_outputs.hpp"
 #include "pipeline/water_coupling.hpp"
 
 #include <cstdint>
@@ -49,9 +50,8 @@ class RunContribution {
   virtual void after_step(const dem::Simulation& /*simulation*/) {}
   // Whether the ball with this id has entered the water.
   virtual bool entered_water(std::int64_t /*id*/) const { return false; }
-  // Once, after the last step: writes its files (atomically) and adds its figures.
-  virtual void finish(const dem::Simulation& /*simulation*/, const std::filesystem::path& /*run_directory*/,
-                      SummaryFigures& /*figures*/) {}
+  // Once, after the last step: writes its files under the names `staged` gives and adds its figures.
+  virtual void finish(const dem::Simulation& /*simulation*/, StagedOutputs& /*staged*/, SummaryFigures& /*figures*/) {}
 };
 
 struct WaterCoupling;

@@ -70,42 +70,54 @@ void RunOutputs::write_trajectories(const dem::Simulation& simulation) {
 
 // bond_breaks.csv (one line per break) and bonds_intact.csv (the count when the bonds were made, after
 // each step that broke some, and at the end).
-void RunOutputs::write_bonds(const dem::BondEffect& bonds, double end_time) {
+void RunOutputs::write_bonds(const dem::BondEffect& bonds, double end_time, StagedOutputs& staged) {
   AtomicFile breaks(directory_ / "bond_breaks.csv");
   breaks.stream() << "time_s,ball_a,ball_b,x_m,y_m,z_m,mode\n";
   for (const dem::BondBreak& b : bonds.breaks())
     breaks.stream() << fmt::format("{:.17g},{},{},{:.17g},{:.17g},{:.17g},{}\n", b.time, b.ball_a, b.ball_b, b.position.x(), b.position.y(),
                                    b.position.z(), dem::break_mode_name(b.mode));
-  breaks.commit();
+  breaks.close();
+  staged.add(breaks.path());
   AtomicFile intact(directory_ / "bonds_intact.csv");
   intact.stream() << "time_s,intact_bonds\n";
   for (const dem::IntactCount& point : bonds.intact_series()) intact.stream() << fmt::format("{:.17g},{}\n", point.time, point.intact);
   if (bonds.intact_series().empty() || bonds.intact_series().back().time < end_time)
     intact.stream() << fmt::format("{:.17g},{}\n", end_time, bonds.intact_count());
-  intact.commit();
+  intact.close();
+  staged.add(intact.path());
 }
 
-void RunOutputs::finish(const dem::Simulation& simulation, const std::string& summary_json) {
+void RunOutputs::finish(const dem::Simulation& simulation, const std::string& summary_json, StagedOutputs& staged) {
   AtomicFile removed(directory_ / "removed_balls.csv");
   removed.stream() << "time_s,id,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,radius_m,mass_kg,reason\n";
   for (const auto& r : simulation.removed_balls())
     removed.stream() << fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", r.time, r.id,
                                     r.position.x(), r.position.y(), r.position.z(), r.velocity.x(), r.velocity.y(), r.velocity.z(),
                                     r.radius, r.mass, r.reason);
-  removed.commit();
-  if (const auto* bonds = dynamic_cast<const dem::BondEffect*>(simulation.find_effect("bonds"))) write_bonds(*bonds, simulation.time());
-  energy_.commit();
-  if (trajectories_) trajectories_->commit();
-  write_file_atomically(directory_ / "summary.json", summary_json);
+  removed.close();
+  staged.add(removed.path());
+  if (const auto* bonds = dynamic_cast<const dem::BondEffect*>(simulation.find_effect("bonds")))
+    write_bonds(*bonds, simulation.time(), staged);
+  energy_.close();
+  staged.add(energy_.path());
+  if (trajectories_) {
+    trajectories_->close();
+    staged.add(trajectories_->path());
+  }
+  AtomicFile summary(directory_ / "summary.json");
+  summary.stream() << summary_json;
+  summary.close();
+  staged.add(summary.path());
 }
 
-void write_final_balls(const std::filesystem::path& file, const std::vector<BallOutcome>& balls) {
-  AtomicFile out(file);
+void write_final_balls(const std::vector<BallOutcome>& balls, StagedOutputs& staged) {
+  AtomicFile out(staged.directory() / "final_balls.csv");
   out.stream() << "id,x_m,y_m,z_m,radius_m,mass_kg,state\n";
   for (const auto& b : balls)
     out.stream() << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", b.id, b.end.x(), b.end.y(), b.end.z(), b.radius, b.mass,
                                 state_name(b.state));
-  out.commit();
+  out.close();
+  staged.add(out.path());
 }
 
 }  // namespace talus::pipeline

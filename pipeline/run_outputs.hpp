@@ -2,13 +2,15 @@
 // per-ball trajectories at an interval, the removed balls, the final state of
 // every ball, the bond breaks and intact count (scenes with bonds) and
 // summary.json.
-// Each is written under a .partial name and renamed when the run completes.
+// Each is written under a .partial name and staged (StagedOutputs): renamed
+// with the run's other outputs when the run completes.
 #pragma once
 
 #include "dem/bonds.hpp"
 #include "dem/simulation.hpp"
 #include "pipeline/atomic_file.hpp"
 #include "pipeline/run_statistics.hpp"
+#include "pipeline/staged_outputs.hpp"
 
 #include <filesystem>
 #include <map>
@@ -26,11 +28,12 @@ class RunOutputs {
   void record_lengths(std::map<std::string, std::uint64_t>& lengths);
   void write_energy(const dem::Simulation& simulation);
   void write_trajectories(const dem::Simulation& simulation);
-  // Writes removed_balls.csv and summary.json (from the given JSON text), then renames everything.
-  void finish(const dem::Simulation& simulation, const std::string& summary_json);
+  // Writes removed_balls.csv, the bond files and summary.json (from the given
+  // JSON text) and stages every file, summary.json last.
+  void finish(const dem::Simulation& simulation, const std::string& summary_json, StagedOutputs& staged);
 
  private:
-  void write_bonds(const dem::BondEffect& bonds, double end_time);
+  void write_bonds(const dem::BondEffect& bonds, double end_time, StagedOutputs& staged);
 
   std::filesystem::path directory_;
   AtomicFile energy_;
@@ -40,6 +43,6 @@ class RunOutputs {
 
 // final_balls.csv: id,x_m,y_m,z_m,radius_m,mass_kg,state (moving|rest|water|removed);
 // removed balls and balls in the water at the position where that happened.
-void write_final_balls(const std::filesystem::path& file, const std::vector<BallOutcome>& balls);
+void write_final_balls(const std::vector<BallOutcome>& balls, StagedOutputs& staged);
 
 }  // namespace talus::pipeline

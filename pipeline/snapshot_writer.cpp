@@ -148,16 +148,20 @@ std::string SnapshotWriter::xdmf_text() const {
   return text + "  </Grid>\n </Domain>\n</Xdmf>\n";
 }
 
-void SnapshotWriter::commit() {
+void SnapshotWriter::finish(StagedOutputs& staged) {
   if (file_ < 0) return;
   std::vector<double> times;
   for (const Snapshot& s : snapshots_) times.push_back(s.time);
   const hsize_t dims[1] = {times.size()};
   if (!times.empty()) check(H5LTmake_dataset_double(file_, "/time_s", 1, dims, times.data()), "/time_s");
-  close();
-  const auto final_path = directory_ / file_name;
-  std::filesystem::rename(final_path.string() + ".partial", final_path);
-  write_file_atomically(directory_ / "snapshots.xdmf", xdmf_text());
+  const hid_t file = file_;
+  file_ = -1;
+  check(H5Fclose(file), "closing the file");
+  staged.add(directory_ / file_name);
+  AtomicFile xdmf(directory_ / "snapshots.xdmf");
+  xdmf.stream() << xdmf_text();
+  xdmf.close();
+  staged.add(xdmf.path());
 }
 
 }  // namespace talus::pipeline

@@ -7,11 +7,13 @@
 //     position (N x 3) double, m    velocity (N x 3) double, m/s
 //     radius   (N)     double, m    id       (N)     int64
 // A snapshot with no ball left is not written (an empty grid is not valid
-// XDMF). Written as snapshots.h5.partial and renamed by commit(); the XDMF is
-// written (atomically) only then. HDF5 stays in the .cpp file.
+// XDMF). Written as snapshots.h5.partial; finish() closes it, writes
+// snapshots.xdmf.partial and stages both, to be renamed with the run's other
+// outputs (StagedOutputs). HDF5 stays in the .cpp file.
 #pragma once
 
 #include "dem/particles.hpp"
+#include "pipeline/staged_outputs.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -23,7 +25,7 @@ namespace talus::pipeline {
 class SnapshotWriter {
  public:
   explicit SnapshotWriter(const std::filesystem::path& run_directory);
-  ~SnapshotWriter();  // an uncommitted file is closed and keeps its .partial name
+  ~SnapshotWriter();  // an unfinished file is closed and keeps its .partial name
   SnapshotWriter(const SnapshotWriter&) = delete;
   SnapshotWriter& operator=(const SnapshotWriter&) = delete;
 
@@ -34,7 +36,7 @@ class SnapshotWriter {
   void flush(std::vector<double>& times, std::vector<std::uint64_t>& counts) const;
 
   void write(const dem::Particles& particles, double time);  // time in s
-  void commit();
+  void finish(StagedOutputs& staged);
   std::size_t snapshot_count() const { return snapshots_.size(); }
 
  private:

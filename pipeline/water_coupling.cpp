@@ -118,14 +118,14 @@ std::optional<WaterCoupling> add_water_coupling(const SceneConfig& config, const
   return result;
 }
 
-coupling::EntryTotals write_water_entry_outputs(const WaterCoupling& coupling, const std::filesystem::path& directory,
-                                                double end_time) {
+coupling::EntryTotals write_water_entry_outputs(const WaterCoupling& coupling, StagedOutputs& staged, double end_time) {
   const auto& events = coupling.record->events;
   const coupling::EntrySource source = coupling::grid_entries(events, coupling.source_grid, coupling.output_interval, end_time);
-  coupling::write_events_csv(directory / "water_entry_events.csv", events);
-  coupling::write_series_csv(directory / "water_entry_series.csv", source);
-  coupling::write_source_netcdf(directory / "water_entry.nc", source, events, coupling.metadata);
-  if (coupling.dtopo) coupling::write_source_dtopo(directory / "water_entry.dtopo", source);
+  // Each writer puts its file under the staged name (through its own temporary name and a rename).
+  coupling::write_events_csv(staged.stage("water_entry_events.csv"), events);
+  coupling::write_series_csv(staged.stage("water_entry_series.csv"), source);
+  coupling::write_source_netcdf(staged.stage("water_entry.nc"), source, events, coupling.metadata);
+  if (coupling.dtopo) coupling::write_source_dtopo(staged.stage("water_entry.dtopo"), source);
   return coupling::entry_totals(events, source);
 }
 
@@ -140,8 +140,8 @@ class WaterContribution final : public RunContribution {
     for (; seen_ < events.size(); ++seen_) entered_.insert(events[seen_].id);
   }
   bool entered_water(std::int64_t id) const override { return entered_.count(id) != 0; }
-  void finish(const dem::Simulation& simulation, const std::filesystem::path& directory, SummaryFigures& figures) override {
-    const coupling::EntryTotals totals = write_water_entry_outputs(coupling_, directory, simulation.time());
+  void finish(const dem::Simulation& simulation, StagedOutputs& staged, SummaryFigures& figures) override {
+    const coupling::EntryTotals totals = write_water_entry_outputs(coupling_, staged, simulation.time());
     figures.set("entered_mass_kg", totals.mass);
     figures.set("entered_volume_m3", totals.volume);
     figures.set_optional("first_entry_time_s", totals.first_time);

@@ -11,6 +11,7 @@
 #include "dem/effects.hpp"
 #include "ingest/terrain_ingest.hpp"
 #include "pipeline/config.hpp"
+#include "pipeline/staged_outputs.hpp"
 
 #include <filesystem>
 #include <memory>
@@ -38,10 +39,10 @@ std::optional<WaterCoupling> add_water_coupling(const SceneConfig& config, const
                                                 std::vector<std::unique_ptr<dem::Effect>>& effects, std::string& log_line);
 
 // Writes water_entry.nc, water_entry_events.csv, water_entry_series.csv and,
-// when asked, water_entry.dtopo into `directory`, for a run that ended at
+// when asked, water_entry.dtopo under the names `staged` gives (renamed into
+// the run directory with the run's other outputs), for a run that ended at
 // end_time (s); returns the figures for summary.json.
-coupling::EntryTotals write_water_entry_outputs(const WaterCoupling& coupling, const std::filesystem::path& directory,
-                                                double end_time);
+coupling::EntryTotals write_water_entry_outputs(const WaterCoupling& coupling, StagedOutputs& staged, double end_time);
 
 class RunContribution;
 // The run's side of the coupling (pipeline/run_contribution.hpp): which balls

@@ -24,7 +24,7 @@ using talus::pipeline::testing::ScratchDirectory;
 namespace {
 
 struct BadInputCase {
-  std::string name, command, disk_full, outputs = "before_run";
+  std::string name, command, disk_full;
   int exit_code = 2;
   std::vector<std::string> message;
 };
@@ -41,7 +41,6 @@ std::vector<BadInputCase> read_manifest(const std::filesystem::path& file) {
     one.command = table["command"].value_or(std::string());
     one.exit_code = table["exit_code"].value_or(2);
     one.disk_full = table["disk_full"].value_or(std::string());
-    one.outputs = table["outputs"].value_or(std::string("before_run"));
     if (const toml::array* parts = table["message"].as_array())
       for (const auto& part : *parts) one.message.push_back(part.value_or(std::string()));
     cases.push_back(std::move(one));
@@ -56,16 +55,14 @@ std::string replaced(std::string text, const std::string& key, const std::string
 }
 
 // The files of the run directory that a failed run must not leave; empty when none.
-std::vector<std::string> complete_looking_files(const std::filesystem::path& run_directory, const std::string& outputs) {
+std::vector<std::string> complete_looking_files(const std::filesystem::path& run_directory) {
   std::vector<std::string> offending;
   if (!std::filesystem::exists(run_directory)) return offending;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(run_directory)) {
     if (entry.is_directory()) continue;
     const std::string name = entry.path().filename().string();
     const bool partial = name.size() > 8 && name.ends_with(".partial");
-    const bool marker = name == "summary.json" || name == "run.log";  // the files of a complete run
-    const bool allowed = outputs == "after_run" ? !marker : (partial || name == "resolved_config.toml");
-    if (!allowed) offending.push_back(std::filesystem::relative(entry.path(), run_directory).string());
+    if (!partial && name != "resolved_config.toml") offending.push_back(std::filesystem::relative(entry.path(), run_directory).string());
   }
   return offending;
 }
@@ -111,8 +108,8 @@ TEST_CASE("every bad input of the catalogue exits with 2, names what is wrong an
       CHECK(!one.message.empty());
       for (const auto& part : one.message) CHECK_THAT(result.output, Catch::Matchers::ContainsSubstring(part));
       std::string offending;
-      for (const auto& file : complete_looking_files(run_directory, one.outputs)) offending += " " + file;
-      INFO("files of " << run_directory.string() << " that look complete (outputs = \"" << one.outputs << "\"):" << offending);
+      for (const auto& file : complete_looking_files(run_directory)) offending += " " + file;
+      INFO("files of " << run_directory.string() << " that look complete :" << offending);
       CHECK(offending.empty());
     }
   }
