@@ -39,6 +39,18 @@ if(TALUS_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+# A clean build in less CPU time: the libraries but talus_dem as unity builds
+# (several .cpp files compiled as one, so their common headers are read once),
+# the test executables with precompiled headers (tests/CMakeLists.txt). A clean
+# Release build took 627 s of CPU instead of 1018 s, the sanitizer build about
+# two thirds of its time (2026-12-13; the README, "What CI runs"). talus_dem is
+# left out, so the engine's hot loops are compiled exactly as without it. For
+# editing one file at a time, -DTALUS_BATCHED_BUILD=OFF recompiles that file
+# alone instead of its batch. File-local helpers need distinct names within a
+# library (two anonymous-namespace functions of one name in two files of one
+# library collide in a unity build).
+option(TALUS_BATCHED_BUILD "Unity builds of the libraries but dem, precompiled headers for the tests" ON)
+
 # Before find_package(CGAL): CGAL's config declares BUILD_TESTING OFF otherwise.
 include(CTest)
 
@@ -64,6 +76,9 @@ add_subdirectory(mesh)
 add_subdirectory(coupling)
 add_subdirectory(pipeline)
 add_subdirectory(bench)
+if(TALUS_BATCHED_BUILD)
+  set_target_properties(talus_ingest talus_mesh talus_coupling talus_pipeline talus_bench PROPERTIES UNITY_BUILD ON)
+endif()
 if(TALUS_FUZZ)
   add_subdirectory(fuzz)
 endif()

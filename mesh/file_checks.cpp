@@ -19,11 +19,11 @@
 
 namespace talus::mesh::detail {
 
-namespace {
-
-[[noreturn]] void fail(const std::string& path, const std::string& reason) {
+[[noreturn]] void fail_mesh_file(const std::string& path, const std::string& reason) {
   throw MeshError(fmt::format("mesh file '{}': {}", path, reason));
 }
+
+namespace {
 
 // CGAL merges binary STL corners through a std::map, where a NaN compares
 // equal to any point: a NaN corner would silently become some other vertex.
@@ -34,13 +34,13 @@ void check_binary_stl_coordinates(const std::string& path, std::istream& stream,
   for (std::uint64_t first = 0; first < triangle_count; first += 4096) {
     const std::uint64_t count = std::min<std::uint64_t>(4096, triangle_count - first);
     stream.read(chunk.data(), static_cast<std::streamsize>(count * triangle_bytes));
-    if (static_cast<std::uint64_t>(stream.gcount()) != count * triangle_bytes) fail(path, "binary STL read failed");
+    if (static_cast<std::uint64_t>(stream.gcount()) != count * triangle_bytes) fail_mesh_file(path, "binary STL read failed");
     for (std::uint64_t triangle = 0; triangle < count; ++triangle) {
       for (std::size_t coordinate = 3; coordinate < 12; ++coordinate) {  // skip the stored normal
         float value = 0.0F;
         std::memcpy(&value, chunk.data() + triangle * triangle_bytes + 4 * coordinate, sizeof value);
         if (!std::isfinite(value)) {
-          fail(path, fmt::format("triangle {} has a non-finite coordinate", first + triangle));
+          fail_mesh_file(path, fmt::format("triangle {} has a non-finite coordinate", first + triangle));
         }
       }
     }
@@ -68,11 +68,11 @@ void check_stl_layout(const std::string& path) {
                            std::isspace(static_cast<unsigned char>(header[5]));
   if (looks_ascii) return;
   if (bytes_read < sizeof header) {
-    fail(path, fmt::format("not an STL file: {} bytes, neither ASCII ('solid ...') nor a binary STL "
+    fail_mesh_file(path, fmt::format("not an STL file: {} bytes, neither ASCII ('solid ...') nor a binary STL "
                            "(at least 84 bytes)",
                            file_size));
   }
-  fail(path, fmt::format("not a valid binary STL: header announces {} triangles ({} bytes) but "
+  fail_mesh_file(path, fmt::format("not a valid binary STL: header announces {} triangles ({} bytes) but "
                          "the file has {} bytes",
                          triangle_count, binary_size, file_size));
 }

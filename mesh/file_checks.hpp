@@ -11,6 +11,9 @@
 
 namespace talus::mesh::detail {
 
+// Throws MeshError("mesh file 'PATH': REASON"), the form of every mesh file error.
+[[noreturn]] void fail_mesh_file(const std::string& path, const std::string& reason);
+
 // STL: a file with exactly the binary layout (80-byte header, 32-bit
 // triangle count, 50 bytes per triangle) is binary and must have finite
 // corner coordinates; any other must start with "solid" and white space.

@@ -5,6 +5,8 @@
 // exactly, so a damaged file is refused at the line where it goes wrong.
 #include "mesh/off_reader.hpp"
 
+#include "mesh/file_checks.hpp"
+
 #include "mesh/mesh_io.hpp"
 
 #include <fmt/format.h>
@@ -23,10 +25,6 @@
 namespace talus::mesh::detail {
 
 namespace {
-
-[[noreturn]] void fail(const std::string& path, const std::string& reason) {
-  throw MeshError(fmt::format("mesh file '{}': {}", path, reason));
-}
 
 [[noreturn]] void fail_at(const std::string& path, std::size_t line, const std::string& reason) {
   throw MeshError(fmt::format("mesh file '{}', line {}: {}", path, line, reason));
@@ -98,9 +96,9 @@ class OffLines {
 
 std::string file_text(const std::string& path) {
   std::ifstream stream(path, std::ios::binary);
-  if (!stream) fail(path, "cannot be opened for reading");
+  if (!stream) fail_mesh_file(path, "cannot be opened for reading");
   std::string text((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
-  if (stream.bad()) fail(path, "read failed");
+  if (stream.bad()) fail_mesh_file(path, "read failed");
   return text;
 }
 
@@ -123,7 +121,7 @@ OffCounts read_header(const std::string& path, OffLines& lines) {
   };
   const std::string keyword = next_word();
   if (keyword.size() < 3 || keyword.size() > 8 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0) {
-    fail(path, "not an OFF file: it does not start with an OFF keyword");
+    fail_mesh_file(path, "not an OFF file: it does not start with an OFF keyword");
   }
   // Only plain OFF: a wall mesh needs positions and faces; the variants (COFF, NOFF, STOFF, 4OFF,
   // nOFF, binary) are refused with their name (a damaged COFF file once overflowed a stack buffer
@@ -133,7 +131,7 @@ OffCounts read_header(const std::string& path, OffLines& lines) {
             fmt::format("'{}' files are not read: give the wall mesh as plain OFF (positions and faces)", keyword));
   }
   const std::string vertex_word = next_word();
-  if (vertex_word == "BINARY") fail(path, "binary OFF files are not read: give the wall mesh as plain (text) OFF");
+  if (vertex_word == "BINARY") fail_mesh_file(path, "binary OFF files are not read: give the wall mesh as plain (text) OFF");
   const auto vertex_count = parse_count(vertex_word);
   const auto face_count = parse_count(next_word());
   if (!vertex_count || !face_count) fail_at(path, lines.line_number(), "OFF header has no valid vertex and face counts");
@@ -150,7 +148,7 @@ OffCounts read_header(const std::string& path, OffLines& lines) {
 
 void read_vertices(const std::string& path, OffLines& lines, std::uint64_t vertex_count, OffSoup& soup) {
   for (std::uint64_t vertex = 0; vertex < vertex_count; ++vertex) {
-    if (!lines.next_record()) fail(path, fmt::format("OFF file ends inside its {} vertices (truncated?)", vertex_count));
+    if (!lines.next_record()) fail_mesh_file(path, fmt::format("OFF file ends inside its {} vertices (truncated?)", vertex_count));
     const auto& words = lines.words();
     if (words.size() != 3) {
       fail_at(path, lines.line_number(),
@@ -210,7 +208,7 @@ OffSoup read_off(const std::string& path) {
   // before anything is reserved.
   const std::uint64_t file_size = std::filesystem::file_size(path);
   if (counts.vertices > file_size || counts.faces > file_size - counts.vertices) {
-    fail(path, fmt::format("OFF header announces {} vertices and {} faces, more than the file's {} "
+    fail_mesh_file(path, fmt::format("OFF header announces {} vertices and {} faces, more than the file's {} "
                            "bytes can hold (truncated?)",
                            counts.vertices, counts.faces, file_size));
   }
@@ -220,7 +218,7 @@ OffSoup read_off(const std::string& path) {
   read_vertices(path, lines, counts.vertices, soup);
   for (std::uint64_t face = 0; face < counts.faces; ++face) {
     if (!lines.next_record()) {
-      fail(path, fmt::format("OFF file ends after {} of its {} faces (truncated?)", face, counts.faces));
+      fail_mesh_file(path, fmt::format("OFF file ends after {} of its {} faces (truncated?)", face, counts.faces));
     }
     soup.polygons.push_back(read_face(path, lines, face, counts.vertices));
   }

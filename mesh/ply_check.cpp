@@ -24,10 +24,6 @@ namespace talus::mesh::detail {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& path, const std::string& reason) {
-  throw MeshError(fmt::format("mesh file '{}': {}", path, reason));
-}
-
 std::optional<std::uint64_t> parse_count(const std::string& token) {
   std::uint64_t value = 0;
   const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
@@ -75,7 +71,7 @@ struct PlyHeader {
 };
 
 PlyProperty parse_property(const std::string& path, int line_number, std::istringstream& words) {
-  const auto malformed = [&] { fail(path, fmt::format("PLY header line {}: malformed property", line_number)); };
+  const auto malformed = [&] { fail_mesh_file(path, fmt::format("PLY header line {}: malformed property", line_number)); };
   std::string type, second, third, fourth;
   words >> type >> second >> third >> fourth;
   PlyProperty property;
@@ -98,28 +94,28 @@ void parse_header_line(const std::string& path, int line_number, const std::stri
   std::string keyword;
   words >> keyword;
   if (line_number == 1) {
-    if (keyword != "ply") fail(path, "not a PLY file: the first line is not 'ply'");
+    if (keyword != "ply") fail_mesh_file(path, "not a PLY file: the first line is not 'ply'");
   } else if (line_number == 2) {
     std::string format;
     words >> format;
-    if (keyword != "format") fail(path, "not a PLY file: the second line is not a 'format' line");
+    if (keyword != "format") fail_mesh_file(path, "not a PLY file: the second line is not a 'format' line");
     if (format == "ascii") header.format = PlyFormat::ascii;
     else if (format == "binary_little_endian") header.format = PlyFormat::binary_little_endian;
     else if (format == "binary_big_endian") header.format = PlyFormat::binary_big_endian;
-    else fail(path, fmt::format("PLY format '{}' is unknown", format));
+    else fail_mesh_file(path, fmt::format("PLY format '{}' is unknown", format));
   } else if (keyword == "element") {
     std::string name, count;
     words >> name >> count;
     const auto parsed = parse_count(count);
-    if (name.empty() || !parsed) fail(path, fmt::format("PLY header line {}: malformed element", line_number));
+    if (name.empty() || !parsed) fail_mesh_file(path, fmt::format("PLY header line {}: malformed element", line_number));
     header.elements.push_back({name, *parsed, {}});
   } else if (keyword == "property") {
     if (header.elements.empty()) {
-      fail(path, fmt::format("PLY header line {}: property before any element", line_number));
+      fail_mesh_file(path, fmt::format("PLY header line {}: property before any element", line_number));
     }
     header.elements.back().properties.push_back(parse_property(path, line_number, words));
   } else if (keyword.empty()) {
-    fail(path, fmt::format("PLY header line {} is empty", line_number));
+    fail_mesh_file(path, fmt::format("PLY header line {} is empty", line_number));
   }
   // "comment", "obj_info" and unknown keywords are ignored, as CGAL does.
 }
@@ -133,7 +129,7 @@ void check_vertex_coordinates(const std::string& path, const PlyHeader& header) 
     for (const char* axis : {"x", "y", "z"}) {
       const bool found = std::any_of(element.properties.begin(), element.properties.end(),
                                      [&](const PlyProperty& property) { return !property.is_list && property.name == axis; });
-      if (!found) fail(path, fmt::format("PLY element 'vertex' has no property '{}'", axis));
+      if (!found) fail_mesh_file(path, fmt::format("PLY element 'vertex' has no property '{}'", axis));
     }
   }
 }
@@ -156,7 +152,7 @@ PlyHeader read_header(const std::string& path, std::istream& stream) {
     }
     parse_header_line(path, line_number, line, header);
   }
-  fail(path, "PLY header has no 'end_header' line (truncated or not a PLY file)");
+  fail_mesh_file(path, "PLY header has no 'end_header' line (truncated or not a PLY file)");
 }
 
 // Walks element entries of the body, failing with the element and entry
@@ -168,7 +164,7 @@ class BodyWalker {
 
   void walk(const PlyElement& element) {
     if (element.count > 0 && element.properties.empty()) {
-      fail(path_, fmt::format("PLY element '{}' has {} entries but no property", element.name, element.count));
+      fail_mesh_file(path_, fmt::format("PLY element '{}' has {} entries but no property", element.name, element.count));
     }
     if (format_ != PlyFormat::ascii && !has_list(element)) return skip_fixed_size(element);
     for (std::uint64_t entry = 0; entry < element.count; ++entry) {
@@ -242,7 +238,7 @@ class BodyWalker {
   }
 
   [[noreturn]] void fail_at(const PlyElement& element, std::uint64_t entry) const {
-    fail(path_, fmt::format("PLY body ends or is malformed in '{}' entry {} of {} (truncated or "
+    fail_mesh_file(path_, fmt::format("PLY body ends or is malformed in '{}' entry {} of {} (truncated or "
                             "corrupt)",
                             element.name, entry, element.count));
   }

@@ -5,7 +5,13 @@
 #     with Ninja at -O1 -g0 (-O1 keeps ASan's run time reasonable; -g0 leaves
 #     out debug information, less to compile and link, and reports still name
 #     the functions, without line numbers): the test executables, `talus` (the
-#     pipeline tests run it) and the fuzz harnesses, not the benchmark runner;
+#     pipeline tests run it) and the fuzz harnesses, not the benchmark runner.
+#     Built batched, as the Release build (TALUS_BATCHED_BUILD, on by
+#     default: unity builds of the libraries but talus_dem, precompiled
+#     headers for the tests): about two thirds of the CPU time of a plain
+#     build (the README, "What CI runs"). The tests' own files stay at -O1:
+#     at -O0 their loops over the engine's inline code made a bonded-cluster
+#     test 37 times slower under ASan (2026-12-13);
 #  2. the `fast` tests there, as in the Release build, but for those listed
 #     in slow_under_sanitizers below (each with its reason);
 #  3. the libFuzzer harnesses of fuzz/, all three side by side, from their
@@ -47,10 +53,14 @@ done
 # Fast tests left out under the sanitizers, because each takes minutes there
 # (CPU time under ASan+UBSan, 2026-12-12) and exercises no code path that the
 # sanitized tests leave out. They run in the Release build of the README's
-# test command all the same (15 s and 9 s there, on a loaded machine).
+# test command all the same (15 s, 9 s and 2 s there, on a loaded machine).
 #  - the box-shaped pit: about 280 s; packs a pit and settles the packing
 #    twice (with and without the overfilled heap);
-#  - the wedge: about 150 s; the same packer and settling between two planes.
+#  - the wedge: about 150 s; the same packer and settling between two planes;
+#  - the 300-ball pile on a mesh floor: 118 s (2026-12-13, the longest left);
+#    2.5e4 steps of the ball-ball and ball-mesh loops, neighbour rebuilds and
+#    the ledger, which the sanitized Hertz heap, the mesh pits, the bonded
+#    block and the sleeping piles run too, in fewer steps.
 # The packer stays covered under the sanitizers by the smaller packing tests
 # ("deterministic for a seed", "explicit radii", "bad options"), the terrain
 # runs of test_pipeline and the bad input more_balls_than_fit.
@@ -58,6 +68,7 @@ done
 slow_under_sanitizers=(
   "mesh: packing a box-shaped pit: dense, no overlap, mass conserved"
   "mesh: packing a wedge between two tilted planes"
+  "dem: a pile of 300 balls on a mesh floor settles and stays put (2.5e4 steps)"
 )
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=None \

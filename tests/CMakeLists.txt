@@ -3,6 +3,13 @@
 include(Catch)
 set(TALUS_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
+# TALUS_BATCHED_BUILD: the headers most test files include, parsed once per
+# test executable (about half of a test file's compile time is reading them).
+set(TALUS_TEST_COMMON_HEADERS <catch2/catch_test_macros.hpp> <catch2/matchers/catch_matchers_floating_point.hpp>
+    <catch2/matchers/catch_matchers_string.hpp> <Eigen/Dense> <algorithm> <cmath> <filesystem> <fstream> <random> <sstream>
+    <string> <vector> ${PROJECT_SOURCE_DIR}/dem/simulation.hpp)
+set(TALUS_TEST_PIPELINE_HEADERS <nlohmann/json.hpp> <fmt/format.h> ${PROJECT_SOURCE_DIR}/pipeline/config.hpp)
+
 function(talus_stage_tests stage)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   if(NOT sources)
@@ -15,6 +22,12 @@ function(talus_stage_tests stage)
     TALUS_TEST_DATA_DIR="${TALUS_TEST_DATA_DIR}"
     TALUS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     TALUS_EXECUTABLE="$<TARGET_FILE:talus>")
+  if(TALUS_BATCHED_BUILD)
+    target_precompile_headers(test_${stage} PRIVATE ${TALUS_TEST_COMMON_HEADERS})
+    if(stage STREQUAL "pipeline" OR stage STREQUAL "coupling")
+      target_precompile_headers(test_${stage} PRIVATE ${TALUS_TEST_PIPELINE_HEADERS})
+    endif()
+  endif()
   # One OpenMP thread per test: ctest -j2 already fills both cores; tests of
   # threading set their thread count themselves. Catch2 3.7's discovery has
   # no tags-as-labels option, so each tag is discovered with its own label;
