@@ -34,8 +34,11 @@ double unit_random(std::uint64_t& state) {
 
 dem::ContactSetup bench_contact_setup(const BenchmarkOptions& options, RollingModel rolling) {
   check_disabled_names(options);
-  if (std::find(bench_laws.begin(), bench_laws.end(), options.contact_law) == bench_laws.end())
-    throw std::invalid_argument("unknown contact law '" + options.contact_law + "'; valid: linear, hertz");
+  if (std::find(bench_laws.begin(), bench_laws.end(), options.contact_law) == bench_laws.end()) {
+    std::string valid;  // without fmt: talus_bench_minimal builds these files with Eigen and OpenMP only
+    for (const std::string& law : bench_laws) valid += (valid.empty() ? "" : ", ") + law;
+    throw std::invalid_argument("unknown contact law '" + options.contact_law + "'; valid: " + valid);
+  }
   const bool hertz = options.contact_law == "hertz";
   dem::ContactSetup setup;
   setup.normal_law = hertz ? "hertz" : "linear";
