@@ -78,20 +78,32 @@ struct ComposedLaw {
     else return Normal::stiffness(c);
   }
 
-  // Paper Eq. 7 for the shear dashpot; root_mass = sqrt(m*), kg^(1/2).
-  static double shear_dashpot(const ContactInput& c, double root_mass) {
-    const double beta = c.coefficients->shear_damping_ratio;
-    if constexpr (std::is_same_v<Normal, HertzNormal>) return 2.0 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(tangential_stiffness(c)) * root_mass;
-    else if constexpr (std::is_same_v<Tangential, CoulombSpring>) return c.coefficients->shear_dashpot_per_root_mass * root_mass;
-    else return 2.0 * beta * std::sqrt(tangential_stiffness(c)) * root_mass;
+  // Paper Eq. 7 for the shear dashpot, C = 2 beta sqrt(m* k_t), with Tsuji's sqrt(5/6) under a
+  // Hertz contact; the brackets resolved per material pair (PairCoefficients).
+  static double shear_dashpot(const ContactInput& c, const DashpotRoots& roots) {
+    constexpr double factor = std::is_same_v<Normal, HertzNormal> ? tsuji_dashpot_factor : 1.0;
+    static_assert(std::is_same_v<Tangential, CoulombSpring> || std::is_same_v<Tangential, MindlinTangential>,
+                  "a new tangential part needs its dashpot here");
+    if constexpr (std::is_same_v<Tangential, CoulombSpring>) return factor * c.coefficients->shear_dashpot_per_root_mass * roots.mass;
+    else return factor * c.coefficients->mindlin_dashpot_per_root_mass_radius * roots.mass_radius;
   }
 
-  static double normal_force(const ContactInput& c, History& h, double approach_speed, double root_mass, const DampingOptions& options,
+  // Which roots the dashpots take: sqrt(m*) for a constant stiffness, sqrt(m* a) for one that
+  // grows with the contact radius (DashpotRoots).
+  static constexpr bool needs_root_mass = !Normal::uses_contact_radius || (Tangential::enabled && !Tangential::uses_contact_radius);
+  static DashpotRoots dashpot_roots(const ContactInput& c) {
+    DashpotRoots roots;
+    if constexpr (Damped && needs_root_mass) roots.mass = std::sqrt(c.effective_mass);
+    if constexpr (Damped && uses_contact_radius) roots.mass_radius = std::sqrt(c.effective_mass * c.contact_radius);
+    return roots;
+  }
+
+  static double normal_force(const ContactInput& c, History& h, double approach_speed, const DashpotRoots& roots, const DampingOptions& options,
                              double dt, DissipationTally& tally) {
     const double elastic = Normal::elastic_force(c);
     if constexpr (!Damped) return elastic;
     else {
-      double damping = Normal::dashpot(c, root_mass) * approach_speed;
+      double damping = Normal::dashpot(c, roots) * approach_speed;
       if (options.mode == NormalDashpotMode::no_tension && elastic + damping < 0.0) damping = -elastic;
       tally.normal_damping += 0.5 * (h.ledger.normal_dashpot + damping) * approach_speed * dt;  // the step's mean force
       h.ledger.normal_dashpot = damping;
@@ -100,7 +112,7 @@ struct ComposedLaw {
   }
 
   static Vector3 tangential_force(const ContactInput& c, History& h, const Vector3& tangential_velocity, double normal,
-                                  double root_mass, const DampingOptions& options, double dt, DissipationTally& tally) {
+                                  const DashpotRoots& roots, const DampingOptions& options, double dt, DissipationTally& tally) {
     if constexpr (!Tangential::enabled) return Vector3::Zero();
     else {
       rotate_into_plane(h.tangential.value, c.normal);
@@ -114,7 +126,7 @@ struct ComposedLaw {
       double stiffness_change = 0.0;  // J, what the new k_t took from the spring (Mindlin's), when it sticks
       const Vector3 spring = Tangential::spring_force(h.tangential, c, tangential_velocity, dt, stiffness_change);
       Vector3 dashpot = Vector3::Zero();
-      if constexpr (Damped) dashpot = -shear_dashpot(c, root_mass) * tangential_velocity;
+      if constexpr (Damped) dashpot = -shear_dashpot(c, roots) * tangential_velocity;
       const double limit = c.coefficients->friction * std::max(normal, 0.0);
       Vector3 total = spring + dashpot;
       // Squared norms compared: the square root is taken only when the contact slips (it was the
@@ -215,10 +227,10 @@ struct ComposedLaw {
   static ContactOutput evaluate_prepared(const ContactInput& c, History& h, const DampingOptions& options, double dt,
                                          DissipationTally& tally) {
     const double approach_speed = c.relative_velocity.dot(c.normal);
-    const double root_mass = Damped ? std::sqrt(c.effective_mass) : 0.0;  // kg^(1/2), for both dashpots
-    const double normal = normal_force(c, h, approach_speed, root_mass, options, dt, tally);
+    const DashpotRoots roots = dashpot_roots(c);  // for both dashpots
+    const double normal = normal_force(c, h, approach_speed, roots, options, dt, tally);
     const Vector3 tangential_velocity = c.relative_velocity - approach_speed * c.normal;
-    const Vector3 tangential = tangential_force(c, h, tangential_velocity, normal, root_mass, options, dt, tally);
+    const Vector3 tangential = tangential_force(c, h, tangential_velocity, normal, roots, options, dt, tally);
     return {tangential - normal * c.normal, rolling_moment(c, h, normal, dt, tally), normal};
   }
 

@@ -29,6 +29,12 @@ struct PairCoefficients {
   // one square root, of m, for both dashpots instead of one per dashpot.
   double normal_dashpot_per_root_mass = 0;
   double shear_dashpot_per_root_mass = 0;
+  // The Hertz and Mindlin dashpots per root of m* a (a: ContactInput::contact_radius), whose
+  // stiffnesses are 2 E* a and 8 G* a: 2 beta_n sqrt(2 E*) and 2 beta_s sqrt(8 G*), in
+  // kg^(1/2) m^(-1/2) / s, so that C = this x sqrt(m* a) (times Tsuji's sqrt(5/6) under a Hertz
+  // contact) and both dashpots of a Hertz-Mindlin contact share one square root.
+  double hertz_dashpot_per_root_mass_radius = 0;
+  double mindlin_dashpot_per_root_mass_radius = 0;
   double half_shear_compliance = 0;  // 1 / (2 k_s), m/N: a linear shear spring's energy |F|^2 / (2 k_s) as one product
 };
 
@@ -45,6 +51,17 @@ struct ContactInput {
   // square root a contact instead of five); 0 otherwise.
   double contact_radius = 0.0;
 };
+
+// The square roots a contact's dashpots take (paper Eq. 7, C = 2 beta sqrt(m* k)), each computed
+// only when a part of the law needs it (ComposedLaw): sqrt(m*) for a constant stiffness, sqrt(m* a)
+// for one proportional to the contact radius a (Hertz, Mindlin).
+struct DashpotRoots {
+  double mass = 0.0;         // sqrt(m*), kg^(1/2)
+  double mass_radius = 0.0;  // sqrt(m* a), kg^(1/2) m^(1/2)
+};
+
+// sqrt(5/6): Tsuji et al.'s (1992) factor on the Hertz contact's dashpots, as in LIGGGHTS.
+inline constexpr double tsuji_dashpot_factor = 0.91287092917527685576;
 
 struct ContactOutput {
   Vector3 force;           // on ball i, N
@@ -97,7 +114,7 @@ struct LinearNormal {
   static double elastic_force(const ContactInput& c) { return c.coefficients->normal_stiffness * c.overlap; }
   static double stiffness(const ContactInput& c) { return c.coefficients->normal_stiffness; }
   // Paper Eq. 7: C = 2 beta sqrt(m k), as (2 beta sqrt(k)) sqrt(m) with the bracket resolved once.
-  static double dashpot(const ContactInput& c, double root_mass) { return c.coefficients->normal_dashpot_per_root_mass * root_mass; }
+  static double dashpot(const ContactInput& c, const DashpotRoots& roots) { return c.coefficients->normal_dashpot_per_root_mass * roots.mass; }
   static double elastic_energy(const ContactInput& c) { return 0.5 * c.coefficients->normal_stiffness * c.overlap * c.overlap; }
 };
 
@@ -115,9 +132,10 @@ struct HertzNormal {
     assert(c.contact_radius > 0.0);
     return 2.0 * c.coefficients->effective_youngs * c.contact_radius;
   }
-  // Tsuji et al. (1992) dashpot as in LIGGGHTS: C = 2 sqrt(5/6) beta sqrt(S_n m*).
-  static double dashpot(const ContactInput& c, double root_mass) {
-    return 2.0 * std::sqrt(5.0 / 6.0) * c.coefficients->normal_damping_ratio * std::sqrt(stiffness(c)) * root_mass;
+  // Tsuji et al. (1992) dashpot as in LIGGGHTS: C = 2 sqrt(5/6) beta sqrt(S_n m*), as
+  // sqrt(5/6) (2 beta sqrt(2 E*)) sqrt(m* a) with the bracket resolved once.
+  static double dashpot(const ContactInput& c, const DashpotRoots& roots) {
+    return tsuji_dashpot_factor * c.coefficients->hertz_dashpot_per_root_mass_radius * roots.mass_radius;
   }
   static double elastic_energy(const ContactInput& c) { return 0.4 * elastic_force(c) * c.overlap; }
 };

@@ -85,6 +85,8 @@ ResolvedCoefficients resolve_coefficients(const ContactSetup& setup) {
     for (PairCoefficients& c : *family) {
       c.normal_dashpot_per_root_mass = 2.0 * c.normal_damping_ratio * std::sqrt(c.normal_stiffness);
       c.shear_dashpot_per_root_mass = 2.0 * c.shear_damping_ratio * std::sqrt(c.shear_stiffness);
+      c.hertz_dashpot_per_root_mass_radius = 2.0 * c.normal_damping_ratio * std::sqrt(2.0 * c.effective_youngs);
+      c.mindlin_dashpot_per_root_mass_radius = 2.0 * c.shear_damping_ratio * std::sqrt(8.0 * c.effective_shear);
       c.half_shear_compliance = c.shear_stiffness > 0.0 ? 0.5 / c.shear_stiffness : 0.0;
     }
   return r;
