@@ -10,6 +10,7 @@
 #include "pipeline/config.hpp"
 #include "pipeline/run.hpp"
 #include "support/file_text.hpp"
+#include "support/json_file.hpp"
 #include "support/scratch_directory.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -20,9 +21,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
-#include <sstream>
 
 using namespace talus;
 using Catch::Matchers::ContainsSubstring;
@@ -31,6 +30,7 @@ using Catch::Matchers::WithinRel;
 
 namespace {
 
+using talus::test::json_of;
 using talus::test::text_of;
 using talus::test::utm_33_north_prj;
 
@@ -58,19 +58,11 @@ std::filesystem::path run(const talus::test::ScratchDirectory& scratch, const st
   return directory;
 }
 
-// The CSV file as rows of cells (header dropped).
-std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  std::string line;
-  std::getline(stream, line);
-  std::vector<std::vector<std::string>> result;
-  while (std::getline(stream, line)) {
-    std::vector<std::string> cells;
-    std::stringstream cells_stream(line);
-    for (std::string cell_text; std::getline(cells_stream, cell_text, ',');) cells.push_back(cell_text);
-    result.push_back(cells);
-  }
-  return result;
+// The CSV file's rows of cells, header dropped.
+std::vector<std::vector<std::string>> data_rows(const std::filesystem::path& file) {
+  std::vector<std::vector<std::string>> rows = talus::test::csv_rows(file);
+  if (!rows.empty()) rows.erase(rows.begin());
+  return rows;
 }
 
 }  // namespace
@@ -88,7 +80,7 @@ TEST_CASE("a terrain run into a lake writes the source, and every account of the
   }
 
   double event_mass = 0.0, event_volume = 0.0, first_time = 1e300;
-  const auto events = csv_rows(directory / "water_entry_events.csv");
+  const auto events = data_rows(directory / "water_entry_events.csv");
   for (const auto& e : events) {
     event_mass += std::stod(e[6]);
     event_volume += std::stod(e[7]);
@@ -103,7 +95,7 @@ TEST_CASE("a terrain run into a lake writes the source, and every account of the
   CHECK_THAT(event_volume, WithinRel(7200.0, 1e-12));
   double removed_mass = 0.0;
   std::size_t removed_count = 0;
-  for (const auto& r : csv_rows(directory / "removed_balls.csv"))
+  for (const auto& r : data_rows(directory / "removed_balls.csv"))
     if (r[10] == "water") {
       removed_mass += std::stod(r[9]);
       ++removed_count;
@@ -111,12 +103,11 @@ TEST_CASE("a terrain run into a lake writes the source, and every account of the
   CHECK(removed_count == events.size());
   CHECK_THAT(removed_mass, WithinRel(event_mass, 1e-12));
 
-  std::ifstream summary_stream(directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  const auto summary = json_of(directory / "summary.json");
   CHECK_THAT(summary["entered_mass_kg"].get<double>(), WithinRel(event_mass, 1e-12));
   CHECK_THAT(summary["entered_volume_m3"].get<double>(), WithinRel(event_volume, 1e-12));
   CHECK_THAT(summary["first_entry_time_s"].get<double>(), WithinRel(first_time, 1e-12));
-  const auto series = csv_rows(directory / "water_entry_series.csv");
+  const auto series = data_rows(directory / "water_entry_series.csv");
   double peak = 0.0;
   for (const auto& s : series) peak = std::max(peak, std::stod(s[3]));
   CHECK_THAT(summary["peak_entry_rate_kg_s"].get<double>(), WithinRel(peak, 1e-12));
@@ -151,11 +142,10 @@ TEST_CASE("with after_entry = \"continue\" the entered balls stay in the run und
   const auto directory =
       run(scratch, "[water]\nlevel = 50.0\n[effects.water]\nafter_entry = \"continue\"\ndrag_coefficient = 0.8\n");
   CHECK(dem::effect_construction_count("water_forces") == forces + 1);
-  const auto events = csv_rows(directory / "water_entry_events.csv");
+  const auto events = data_rows(directory / "water_entry_events.csv");
   CHECK(!events.empty());
-  for (const auto& r : csv_rows(directory / "removed_balls.csv")) CHECK(r[10] != "water");
-  std::ifstream summary_stream(directory / "summary.json");
-  const auto summary = nlohmann::json::parse(summary_stream);
+  for (const auto& r : data_rows(directory / "removed_balls.csv")) CHECK(r[10] != "water");
+  const auto summary = json_of(directory / "summary.json");
   CHECK(summary["balls_removed"] == 0);
   CHECK(summary["effects"] == nlohmann::json::array({"gravity", "water_entry", "water_forces"}));
   CHECK(!std::filesystem::exists(directory / "water_entry.dtopo"));  // dtopo = false by default
@@ -174,8 +164,7 @@ TEST_CASE("a terrain scene without a water body constructs no coupling, writes n
   }
   CHECK_THAT(text_of(directory / "run.log"), ContainsSubstring("no water body: no coupling effect is constructed and no tsunami "
                                                                "source is written"));
-  std::ifstream summary_stream(directory / "summary.json");
-  CHECK(!nlohmann::json::parse(summary_stream).contains("entered_mass_kg"));
+  CHECK(!json_of(directory / "summary.json").contains("entered_mass_kg"));
 }
 
 TEST_CASE("[effects.water] is refused without a water body, and its keys are checked", "[fast][coupled_run]") {

@@ -25,7 +25,7 @@ using Catch::Matchers::ContainsSubstring;
 namespace {
 
 nlohmann::json summary_without_clock(const std::filesystem::path& run_directory) {
-  auto summary = nlohmann::json::parse(text_of(run_directory / "summary.json"));
+  auto summary = json_of(run_directory / "summary.json");
   summary.erase("wall_time_s");
   summary.erase("particle_steps_per_s");
   return summary;

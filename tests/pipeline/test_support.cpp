@@ -6,10 +6,7 @@
 #include <array>
 #include <atomic>
 #include <cstdio>
-#include <fstream>
 #include <random>
-#include <sstream>
-#include <stdexcept>
 #include <sys/wait.h>
 
 namespace talus::pipeline::testing {
@@ -52,24 +49,6 @@ CommandResult run_talus(const std::string& arguments) {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
-}
-
-nlohmann::json json_of(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  if (!stream) throw std::runtime_error("cannot open " + file.string());
-  return nlohmann::json::parse(stream);
-}
-
-std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& file) {
-  std::ifstream stream(file);
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(stream, line);) {
-    std::vector<std::string> cells;
-    std::stringstream cells_stream(line);
-    for (std::string cell; std::getline(cells_stream, cell, ',');) cells.push_back(cell);
-    rows.push_back(cells);
-  }
-  return rows;
 }
 
 std::string minimal_scene() {

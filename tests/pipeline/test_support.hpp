@@ -5,6 +5,7 @@
 
 #include "pipeline/config.hpp"
 #include "support/file_text.hpp"
+#include "support/json_file.hpp"
 #include "support/scratch_directory.hpp"
 
 #include <nlohmann/json.hpp>
@@ -37,11 +38,9 @@ CommandResult run_talus(const std::string& arguments);
 
 using talus::test::text_of;  // a file's whole content, byte for byte
 
-// A JSON file, parsed (throws when it is missing or malformed).
-nlohmann::json json_of(const std::filesystem::path& file);
+using talus::test::json_of;  // a JSON file, parsed (throws when it is missing or malformed)
 
-// A comma-separated file's rows, header first, split at every comma (no quoting).
-std::vector<std::vector<std::string>> csv_rows(const std::filesystem::path& file);
+using talus::test::csv_rows;  // a CSV file's rows of cells, header first
 
 // A minimal valid scene: materials, contact stiffnesses, a floor and two balls.
 std::string minimal_scene();
