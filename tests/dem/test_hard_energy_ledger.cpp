@@ -152,7 +152,11 @@ TEST_CASE("a damped contact that ends while sliding releases its spring's energy
       particles.add(ball({0, 0, 0}, radius, Vector3::Zero(), Vector3::Zero(), density));
       particles.add(ball({2.0 * radius - 1e-3, 0, 0}, radius, {0, v0, 0}, Vector3::Zero(), density));
     }
-    Simulation sim(std::move(particles), std::move(walls), setup, effects_of(on_wall ? gravity() : nullptr), SimulationSettings{});
+    // A tenth of the default step: the half step's unbooked work (below) falls with dt, what the
+    // removal books does not, so a missing term stands out of the error.
+    SimulationSettings settings;
+    settings.safety_factor = 0.02;
+    Simulation sim(std::move(particles), std::move(walls), setup, effects_of(on_wall ? gravity() : nullptr), settings);
     const double initial = sim.energy().total();
     double released_before_end = 0.0;
     const double removal_time = is_linear ? 0.01 : 0.003;  // s, mid-slide: the stiffer Hertz pair parts after about 9 ms
@@ -180,18 +184,20 @@ TEST_CASE("a damped contact that ends while sliding releases its spring's energy
     CHECK(e.dissipated.at("spring_release") > 0.1 * kinetic);  // left out, the ledger would be off by this much
     // A wall or ball removed mid-slide goes between the step's first half-kick and its forces: the
     // contact's last forces acted for that half step with their work never booked, about
-    // mu F_n v0 dt / 2, F_n = m g on the floor and the initial press of the pair (measured, of KE0:
-    // linear 1.2e-3, 1.4e-3, 5e-5, Hertz 3.2e-4, 3.8e-4, 5.1e-4, falling as dt; the releases 0.7-1.8 KE0,
-    // the normal springs' share included: without it, 1.3e-3 of KE0 whatever dt). Two balls parting
-    // unload the contact to nothing first: 1e-4 (measured 4e-5 and 6e-5).
-    const double press = is_linear ? 1e7 * 1e-3 : 4.0 / 3.0 * e_star * std::sqrt(0.5 * radius) * std::pow(1e-3, 1.5);  // N, the pair's at t = 0
-    const double pressing_force = on_wall ? mass * 9.81 : press;
-    const double tolerance = ending == Ending::balls_part ? 1e-4 * kinetic : 2.0 * 0.3 * pressing_force * v0 * sim.time_step();
+    // mu F_n v0 dt / 2 with F_n = m g on the floor (measured, of KE0, at a tenth of the default step:
+    // linear 1.2e-4 and 1.4e-4, Hertz 3.2e-5 and 3.8e-5; ten times as much at the default step).
+    // The bound, four times that estimate, fails without the normal spring's share of a removal
+    // (linear 1.6e-3 and 1.6e-3, Hertz 3.0e-4 and 3.1e-4, measured with that term left out).
+    // A ball removed from the pair (no gravity, pressed by the initial millimetre, which the slide
+    // has partly undone by then) leaves less unbooked: 5.2e-6 linear, 5.7e-5 Hertz, against 4.6e-5
+    // and 1.4e-3 without the normal spring (the Hertz one as much when the spring is booked without
+    // its contact radius, session 11's bug), so its bounds are 2e-5 and 2e-4. Two balls parting unload the contact to nothing first: 1e-4
+    // (measured 2.9e-6 and 1.1e-6).
+    double tolerance = 1e-4 * kinetic;  // Ending::balls_part
+    if (on_wall) tolerance = 2.0 * 0.3 * mass * 9.81 * v0 * sim.time_step();
+    if (ending == Ending::ball_of_pair_removed) tolerance = (is_linear ? 2e-5 : 2e-4) * kinetic;
+    TALUS_REPORT("  tolerance " << tolerance / kinetic << " KE0");
     CHECK(std::abs(e.total() - initial) < tolerance);
-    // The Hertz pair's normal spring, booked at the removal through the law's own entry point (which
-    // sets the contact radius the Hertz force is written with): left out, the error is 1.4e-3 KE0
-    // (measured), inside the tolerance above.
-    if (!is_linear && ending == Ending::ball_of_pair_removed) CHECK(std::abs(e.total() - initial) < 1e-3 * kinetic);
   }
   }
 }
