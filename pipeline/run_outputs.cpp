@@ -76,15 +76,13 @@ void RunOutputs::write_bonds(const dem::BondEffect& bonds, double end_time, Stag
   for (const dem::BondBreak& b : bonds.breaks())
     breaks.stream() << fmt::format("{:.17g},{},{},{:.17g},{:.17g},{:.17g},{}\n", b.time, b.ball_a, b.ball_b, b.position.x(), b.position.y(),
                                    b.position.z(), dem::break_mode_name(b.mode));
-  breaks.close();
-  staged.add(breaks.path());
+  staged.add(breaks);
   AtomicFile intact(directory_ / "bonds_intact.csv");
   intact.stream() << "time_s,intact_bonds\n";
   for (const dem::IntactCount& point : bonds.intact_series()) intact.stream() << fmt::format("{:.17g},{}\n", point.time, point.intact);
   if (bonds.intact_series().empty() || bonds.intact_series().back().time < end_time)
     intact.stream() << fmt::format("{:.17g},{}\n", end_time, bonds.intact_count());
-  intact.close();
-  staged.add(intact.path());
+  staged.add(intact);
 }
 
 void RunOutputs::finish(const dem::Simulation& simulation, const std::string& summary_json, StagedOutputs& staged) {
@@ -94,20 +92,12 @@ void RunOutputs::finish(const dem::Simulation& simulation, const std::string& su
     removed.stream() << fmt::format("{:.17g},{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", r.time, r.id,
                                     r.position.x(), r.position.y(), r.position.z(), r.velocity.x(), r.velocity.y(), r.velocity.z(),
                                     r.radius, r.mass, r.reason);
-  removed.close();
-  staged.add(removed.path());
+  staged.add(removed);
   if (const auto* bonds = dynamic_cast<const dem::BondEffect*>(simulation.find_effect("bonds")))
     write_bonds(*bonds, simulation.time(), staged);
-  energy_.close();
-  staged.add(energy_.path());
-  if (trajectories_) {
-    trajectories_->close();
-    staged.add(trajectories_->path());
-  }
-  AtomicFile summary(directory_ / "summary.json");
-  summary.stream() << summary_json;
-  summary.close();
-  staged.add(summary.path());
+  staged.add(energy_);
+  if (trajectories_) staged.add(*trajectories_);
+  staged.write("summary.json", summary_json);
 }
 
 void write_final_balls(const std::vector<BallOutcome>& balls, StagedOutputs& staged) {
@@ -116,8 +106,7 @@ void write_final_balls(const std::vector<BallOutcome>& balls, StagedOutputs& sta
   for (const auto& b : balls)
     out.stream() << fmt::format("{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{}\n", b.id, b.end.x(), b.end.y(), b.end.z(), b.radius, b.mass,
                                 state_name(b.state));
-  out.close();
-  staged.add(out.path());
+  staged.add(out);
 }
 
 }  // namespace talus::pipeline

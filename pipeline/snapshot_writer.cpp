@@ -2,7 +2,6 @@
 // index (see snapshot_writer.hpp).
 #include "pipeline/snapshot_writer.hpp"
 
-#include "pipeline/atomic_file.hpp"
 #include "pipeline/errors.hpp"
 
 #include <fmt/format.h>
@@ -158,10 +157,7 @@ void SnapshotWriter::finish(StagedOutputs& staged) {
   file_ = -1;
   check(H5Fclose(file), "closing the file");
   staged.add(directory_ / file_name);
-  AtomicFile xdmf(directory_ / "snapshots.xdmf");
-  xdmf.stream() << xdmf_text();
-  xdmf.close();
-  staged.add(xdmf.path());
+  staged.write("snapshots.xdmf", xdmf_text());
 }
 
 }  // namespace talus::pipeline

@@ -24,6 +24,17 @@ void StagedOutputs::add(const std::filesystem::path& final_path) {
   final_paths_.push_back(final_path);
 }
 
+void StagedOutputs::add(AtomicFile& file) {
+  file.close();
+  add(file.path());
+}
+
+void StagedOutputs::write(const std::string& name, const std::string& text) {
+  AtomicFile file(directory_ / name);
+  file.stream() << text;
+  add(file);
+}
+
 void StagedOutputs::publish() {
   for (const auto& final_path : final_paths_)  // all present before any is renamed
     if (!std::filesystem::exists(partial_of(final_path)))

@@ -8,6 +8,8 @@
 // read), so no set of outputs looks finished when part of it is missing.
 #pragma once
 
+#include "pipeline/atomic_file.hpp"
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -21,8 +23,12 @@ class StagedOutputs {
   // Registers the output `name` of the run directory and returns the path to
   // write it to until publish(): "<directory>/<name>.partial".
   std::filesystem::path stage(const std::string& name);
-  // Registers a file already written under "<final_path>.partial" (an AtomicFile closed, not committed).
+  // Registers a file already written under "<final_path>.partial".
   void add(const std::filesystem::path& final_path);
+  // Closes the file (it keeps its .partial name: AtomicFile::close) and registers it.
+  void add(AtomicFile& file);
+  // Writes `text` to "<name>.partial" in the run directory and registers it.
+  void write(const std::string& name, const std::string& text);
   // Renames every staged file to its final name, in the order staged; throws
   // InputError naming a staged file that was never written or a failed rename.
   void publish();
