@@ -8,13 +8,13 @@
 namespace talus::pipeline {
 
 AtomicFile::AtomicFile(std::filesystem::path final_path)
-    : final_path_(std::move(final_path)), partial_path_(final_path_.string() + ".partial") {
+    : final_path_(std::move(final_path)), partial_path_(partial_path_of(final_path_)) {
   stream_.open(partial_path_, std::ios::binary | std::ios::trunc);
   if (!stream_) throw InputError(fmt::format("cannot write '{}' (is the run directory writable?)", partial_path_.string()));
 }
 
 AtomicFile::AtomicFile(std::filesystem::path final_path, ResumeAt resume)
-    : final_path_(std::move(final_path)), partial_path_(final_path_.string() + ".partial") {
+    : final_path_(std::move(final_path)), partial_path_(partial_path_of(final_path_)) {
   std::error_code error;
   const auto size = std::filesystem::file_size(partial_path_, error);
   if (error || size < resume.length)

@@ -12,6 +12,9 @@
 
 namespace talus::pipeline {
 
+// "<final_path>.partial": where an output is written until it is complete.
+inline std::filesystem::path partial_path_of(const std::filesystem::path& final_path) { return final_path.string() + ".partial"; }
+
 class AtomicFile {
  public:
   explicit AtomicFile(std::filesystem::path final_path);

@@ -3,6 +3,7 @@
 // by a small guard. Written for HDF5 1.10 (Debian bookworm): H5Ovisit2.
 #include "pipeline/checkpoint_file.hpp"
 
+#include "pipeline/atomic_file.hpp"
 #include "pipeline/errors.hpp"
 
 #include <hdf5.h>
@@ -103,8 +104,7 @@ herr_t read_entry(hid_t group, const char* name, const H5O_info_t* info, void* d
 }  // namespace
 
 void write_checkpoint(const std::filesystem::path& path, const dem::StateArchive& archive, const CheckpointMetadata& metadata) {
-  std::filesystem::path partial = path;
-  partial += ".partial";
+  const std::filesystem::path partial = partial_path_of(path);
   {
     Handle file(H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     check(file.valid(), partial, "cannot create the file (is the run directory writable?)");

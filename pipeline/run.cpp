@@ -325,7 +325,7 @@ void run_scene(const SceneConfig& config, const RunOptions& options, const Resum
   std::filesystem::create_directories(directory);
   write_file_atomically(directory / "resolved_config.toml", config.resolved_toml);  // kept by a failed run, to read its scene
   StagedOutputs staged(directory);
-  const auto log_partial = directory / "run.log.partial";
+  const auto log_partial = partial_path_of(directory / "run.log");
   RunLoggers logs = run_loggers(log_partial, resume != nullptr);
   const InterruptHandlerScope interrupt_scope;  // Ctrl-C and SIGTERM: checkpoint and stop at the end of the step
   stop_when_scenario_parent_dies();  // a scenario process: its parent's end (even SIGKILL) stops it with a checkpoint

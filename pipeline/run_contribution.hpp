@@ -3,8 +3,9 @@
 // told about every step, may say which balls have entered the water (they
 // then count as finished for the stop criterion and are "water" in
 // final_balls.csv), writes its own files at the end (staged, to be renamed
-// with the run's other outputs) and adds its figures to summary.json. make_run_contributions builds only those the scene switches
-// on, so a scene without them pays nothing.
+// with the run's other outputs) and adds its figures to summary.json.
+// make_run_contributions builds only those the scene switches on, so a scene
+// without them pays nothing.
 //
 // Keys a contribution adds are the contract's (SI units in the name):
 // entered_mass_kg, entered_volume_m3, first_entry_time_s, peak_entry_rate_kg_s

@@ -59,7 +59,7 @@ class FileAccess {
 }  // namespace
 
 SnapshotWriter::SnapshotWriter(const std::filesystem::path& run_directory) : directory_(run_directory) {
-  const auto partial = (directory_ / file_name).string() + ".partial";
+  const auto partial = partial_path_of(directory_ / file_name).string();
   const FileAccess access;
   file_ = H5Fcreate(partial.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.id());
   if (file_ < 0) throw InputError(fmt::format("cannot create {}", partial));
@@ -68,7 +68,7 @@ SnapshotWriter::SnapshotWriter(const std::filesystem::path& run_directory) : dir
 SnapshotWriter::SnapshotWriter(const std::filesystem::path& run_directory, const std::vector<double>& times,
                                const std::vector<std::uint64_t>& counts)
     : directory_(run_directory) {
-  const auto partial = (directory_ / file_name).string() + ".partial";
+  const auto partial = partial_path_of(directory_ / file_name).string();
   const FileAccess access;
   file_ = H5Fopen(partial.c_str(), H5F_ACC_RDWR, access.id());
   if (file_ < 0) throw InputError(fmt::format("cannot resume: cannot open {} (the checkpoint's snapshots)", partial));

@@ -7,15 +7,9 @@
 
 namespace talus::pipeline {
 
-namespace {
-
-std::filesystem::path partial_of(const std::filesystem::path& final_path) { return final_path.string() + ".partial"; }
-
-}  // namespace
-
 std::filesystem::path StagedOutputs::stage(const std::string& name) {
   add(directory_ / name);
-  return partial_of(final_paths_.back());
+  return partial_path_of(final_paths_.back());
 }
 
 void StagedOutputs::add(const std::filesystem::path& final_path) {
@@ -37,13 +31,13 @@ void StagedOutputs::write(const std::string& name, const std::string& text) {
 
 void StagedOutputs::publish() {
   for (const auto& final_path : final_paths_)  // all present before any is renamed
-    if (!std::filesystem::exists(partial_of(final_path)))
-      throw InputError(fmt::format("cannot finish the run: '{}' was never written", partial_of(final_path).string()));
+    if (!std::filesystem::exists(partial_path_of(final_path)))
+      throw InputError(fmt::format("cannot finish the run: '{}' was never written", partial_path_of(final_path).string()));
   for (const auto& final_path : final_paths_) {
     std::error_code error;
-    std::filesystem::rename(partial_of(final_path), final_path, error);
+    std::filesystem::rename(partial_path_of(final_path), final_path, error);
     if (error)
-      throw InputError(fmt::format("cannot rename '{}' to '{}': {}", partial_of(final_path).string(), final_path.string(), error.message()));
+      throw InputError(fmt::format("cannot rename '{}' to '{}': {}", partial_path_of(final_path).string(), final_path.string(), error.message()));
   }
   final_paths_.clear();
 }
