@@ -6,6 +6,7 @@
 
 #include "dem/neighbour_search.hpp"
 #include "dem/parallel.hpp"
+#include "dem/work_columns.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -113,7 +114,8 @@ void BondEffect::on_permute(const std::vector<std::int32_t>& kept) {
   std::int32_t largest = 0;
   for (std::size_t k = 0; k < index_a_.size(); ++k) largest = std::max({largest, index_a_[k], index_b_[k]});
   for (const std::int32_t old : kept) largest = std::max(largest, old);
-  std::vector<std::int32_t> new_index(static_cast<std::size_t>(largest) + 1, -1);
+  std::vector<std::int32_t>& new_index = new_index_;
+  fill_column(new_index, static_cast<std::size_t>(largest) + 1, -1);
   for (std::size_t i = 0; i < kept.size(); ++i) new_index[static_cast<std::size_t>(kept[i])] = static_cast<std::int32_t>(i);
   const bool parallel = !disc_radius_.empty();
   std::size_t out = 0;

@@ -170,6 +170,7 @@ class BondEffect : public Effect, public PairExclusion {
   void rebuild_lookup();
 
   std::vector<std::pair<std::pair<std::int64_t, std::int64_t>, std::int32_t>> lookup_;  // (low id, high id) -> bond
+  std::vector<std::int32_t> new_index_;  // on_permute's: each old ball index's new one, -1 for a removed ball
   std::vector<BondBreak> breaks_;
   std::vector<IntactCount> intact_series_;
   std::vector<BondOutcome> outcomes_;  // scratch of add_pair_forces, one per bond

@@ -9,6 +9,7 @@
 #include "dem/contact_model.hpp"
 #include "dem/parallel.hpp"
 #include "dem/wall_contact_geometry.hpp"
+#include "dem/work_columns.hpp"
 
 #include <omp.h>
 
@@ -59,12 +60,12 @@ class ComposedContactModel final : public ContactModel {
     std::int64_t largest = -1;
     for (std::size_t k = 0; k < touching_.size(); ++k)
       if (touching_[k]) largest = std::max(largest, keys_[k].low);
-    remap_offsets_.assign(static_cast<std::size_t>(largest + 2), 0);
+    fill_column(remap_offsets_, static_cast<std::size_t>(largest + 2), 0);
     for (std::size_t k = 0; k < touching_.size(); ++k)
       if (touching_[k]) ++remap_offsets_[static_cast<std::size_t>(keys_[k].low) + 1];
     for (std::size_t c = 1; c < remap_offsets_.size(); ++c) remap_offsets_[c] += remap_offsets_[c - 1];
-    remap_entries_.resize(remap_offsets_.empty() ? 0 : static_cast<std::size_t>(remap_offsets_.back()));
-    remap_cursor_.assign(remap_offsets_.begin(), remap_offsets_.end());
+    resize_column(remap_entries_, remap_offsets_.empty() ? 0 : static_cast<std::size_t>(remap_offsets_.back()));
+    copy_into_column(remap_cursor_, remap_offsets_.begin(), remap_offsets_.end());
     for (std::size_t k = 0; k < touching_.size(); ++k)
       if (touching_[k]) remap_entries_[static_cast<std::size_t>(remap_cursor_[static_cast<std::size_t>(keys_[k].low)]++)] = {keys_[k].high, k};
   }
@@ -84,10 +85,10 @@ class ComposedContactModel final : public ContactModel {
     std::vector<std::uint8_t>& touching = spare_touching_;
     std::vector<std::uint8_t>& lower_first = spare_lower_first_;
     std::vector<PairKey>& keys = spare_keys_;
-    history.assign(n, History{});
-    touching.assign(n, 0);
-    lower_first.resize(n);
-    keys.resize(n);
+    fill_column(history, n, History{});
+    fill_column(touching, n, std::uint8_t{0});
+    resize_column(lower_first, n);
+    resize_column(keys, n);
     // Each new pair looks up its own history: independent, so in parallel.
 #pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
     for (std::size_t k = 0; k < n; ++k) {
@@ -123,33 +124,45 @@ class ComposedContactModel final : public ContactModel {
   // The wall contacts follow their balls, each ball keeping slots for its contacts only, until
   // the rebuild that follows every permutation lays the slots out from the new candidates.
   void on_permute(const std::vector<std::int32_t>& kept, const Particles& particles, const NeighbourSearch& search) override {
-    std::vector<std::uint8_t> kept_flags(particles.size(), 0);
+    std::vector<std::uint8_t>& kept_flags = kept_flags_;
+    fill_column(kept_flags, particles.size(), std::uint8_t{0});
     for (const std::int32_t old : kept) kept_flags[static_cast<std::size_t>(old)] = 1;
     // The pair list numbers the balls as they are only until the first permutation after a rebuild
     // (a rebuild removes balls, then may sort them: the sort keeps every ball).
     if (pairs_numbered_as_balls_) release_pairs_of_removed_balls(kept_flags, particles, search);
     pairs_numbered_as_balls_ = false;
-    WallContactTable table;
-    std::vector<History> history;
-    table.count.resize(kept.size(), 0);
-    table.first_slot.resize(kept.size() + 1, 0);
+    // The new table in the spare columns of lay_out_wall_slots, then swapped: no allocation once grown.
+    std::vector<std::uint8_t>& count = permuted_wall_count_;
+    std::vector<std::int32_t>& first_slot = permuted_wall_first_slot_;
+    std::vector<WallContactRecord>& records = permuted_wall_records_;
+    std::vector<History>& history = permuted_wall_history_;
+    fill_column(count, kept.size(), std::uint8_t{0});
+    resize_column(first_slot, kept.size() + 1);
+    records.clear();
+    history.clear();
+    reserve_with_headroom(records, walls_.records.size());
+    reserve_with_headroom(history, walls_.records.size());
     for (std::size_t i = 0; i < kept.size(); ++i) {
       const auto old = static_cast<std::size_t>(kept[i]);
-      table.first_slot[i] = static_cast<std::int32_t>(table.records.size());
+      first_slot[i] = static_cast<std::int32_t>(records.size());
       if (old >= walls_.count.size()) continue;
-      const std::size_t count = walls_.count[old];
+      const std::size_t contacts = walls_.count[old];
       const auto from = static_cast<std::ptrdiff_t>(walls_.first_slot[old]);
-      table.count[i] = static_cast<std::uint8_t>(count);
-      table.records.insert(table.records.end(), walls_.records.begin() + from, walls_.records.begin() + from + static_cast<std::ptrdiff_t>(count));
-      history.insert(history.end(), wall_history_.begin() + from, wall_history_.begin() + from + static_cast<std::ptrdiff_t>(count));
+      count[i] = static_cast<std::uint8_t>(contacts);
+      records.insert(records.end(), walls_.records.begin() + from, walls_.records.begin() + from + static_cast<std::ptrdiff_t>(contacts));
+      history.insert(history.end(), wall_history_.begin() + from, wall_history_.begin() + from + static_cast<std::ptrdiff_t>(contacts));
     }
-    table.first_slot[kept.size()] = static_cast<std::int32_t>(table.records.size());
+    first_slot[kept.size()] = static_cast<std::int32_t>(records.size());
     for (std::size_t old = 0; old < kept_flags.size() && old < walls_.count.size(); ++old)  // the wall contacts of removed balls end
       if (!kept_flags[old])
         for (std::size_t s = 0; s < walls_.count[old]; ++s)
           pending_release_ += removed_wall_contact_energy(static_cast<std::size_t>(walls_.first_slot[old]) + s, old, particles);
-    walls_ = std::move(table);
+    walls_.count.swap(count);
+    walls_.first_slot.swap(first_slot);
+    walls_.records.swap(records);
     wall_history_.swap(history);
+    walls_.reachable.clear();  // listed again by the rebuild that follows
+    walls_.reachable_listed = false;
   }
 
   void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
@@ -282,7 +295,7 @@ class ComposedContactModel final : public ContactModel {
     constexpr auto K = static_cast<std::size_t>(WallContactTable::capacity);
     const bool listed = search.wall_candidate_offsets().size() == n + 1;  // candidates listed (a search with walls)
     std::vector<std::int32_t>& first_slot = spare_wall_first_slot_;
-    first_slot.resize(n + 1);
+    resize_column(first_slot, n + 1);
     walls_.reachable.clear();
     std::size_t slots = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -297,8 +310,8 @@ class ComposedContactModel final : public ContactModel {
     first_slot[n] = static_cast<std::int32_t>(slots);
     std::vector<WallContactRecord>& records = spare_wall_records_;
     std::vector<History>& history = spare_wall_history_;
-    records.resize(slots);
-    history.resize(slots);
+    resize_column(records, slots);
+    resize_column(history, slots);
     for (const std::int32_t ball : walls_.reachable) {
       const auto i = static_cast<std::size_t>(ball);
       const auto from = static_cast<std::ptrdiff_t>(walls_.first_slot[i]), to = static_cast<std::ptrdiff_t>(first_slot[i]);
@@ -381,6 +394,11 @@ class ComposedContactModel final : public ContactModel {
   std::vector<std::int32_t> spare_wall_first_slot_;  // lay_out_wall_slots' new columns, swapped with the three above
   std::vector<WallContactRecord> spare_wall_records_;
   std::vector<History> spare_wall_history_;
+  std::vector<std::uint8_t> permuted_wall_count_;  // on_permute's new table, swapped with the four of walls_
+  std::vector<std::int32_t> permuted_wall_first_slot_;
+  std::vector<WallContactRecord> permuted_wall_records_;
+  std::vector<History> permuted_wall_history_;
+  std::vector<std::uint8_t> kept_flags_;        // on_permute's: 1 for the balls kept
   std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;
   std::vector<std::int32_t> touching_list_;   // compute_ball_ball's touching pairs, per thread segment; kept: no allocation once grown
   std::vector<std::size_t> touching_counts_;  // touching pairs in each thread's segment

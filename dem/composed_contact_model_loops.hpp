@@ -167,7 +167,7 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
   const std::size_t n = p.size();
   const int threads = thread_count_for(pair_count);
   prepare_thread_buffers(n, threads);
-  if (touching_list_.size() < pair_count) touching_list_.resize(pair_count);  // grows with the list, never shrinks
+  if (touching_list_.size() < pair_count) resize_column(touching_list_, pair_count);  // grows with the list, never shrinks
   if (touching_counts_.size() < static_cast<std::size_t>(threads)) touching_counts_.resize(static_cast<std::size_t>(threads));
   const std::int32_t* first = search.pair_first().data();
   const std::int32_t* second = search.pair_second().data();

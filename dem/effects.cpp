@@ -2,6 +2,7 @@
 #include "dem/effects.hpp"
 
 #include "dem/parallel.hpp"
+#include "dem/work_columns.hpp"
 
 #include <atomic>
 #include <cmath>
@@ -122,9 +123,7 @@ class RollingResistanceBySag final : public Effect {
   // The column follows its balls; after a restore (or in a new run) it is computed from the radii.
   void on_permute(const std::vector<std::int32_t>& kept) override {
     if (spin_loss_per_force_.empty()) return;
-    std::vector<double> kept_values(kept.size());
-    for (std::size_t k = 0; k < kept.size(); ++k) kept_values[k] = spin_loss_per_force_[static_cast<std::size_t>(kept[k])];
-    spin_loss_per_force_ = std::move(kept_values);
+    gather_column(spin_loss_per_force_, kept, spare_spin_loss_per_force_);
   }
   double dissipated_energy() const override { return dissipated_; }
   void save_state(StateArchive& archive, const std::string& prefix) const override { archive.put_value(prefix + "dissipated", dissipated_); }
@@ -175,6 +174,7 @@ class RollingResistanceBySag final : public Effect {
   double sag_;  // m
   double dissipated_ = 0.0;
   std::vector<double> spin_loss_per_force_;  // 1/(N s), per ball
+  std::vector<double> spare_spin_loss_per_force_;  // on_permute's, swapped with it
 };
 
 std::mutex counts_mutex;

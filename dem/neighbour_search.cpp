@@ -3,6 +3,7 @@
 #include "dem/neighbour_search.hpp"
 
 #include "dem/parallel.hpp"
+#include "dem/work_columns.hpp"
 #include "dem/wall_contact_geometry.hpp"
 
 #include <omp.h>
@@ -41,8 +42,8 @@ void NeighbourSearch::repartition(const std::uint8_t* asleep) {
 // members, so that a partition allocates nothing once they have grown.
 void NeighbourSearch::partition_pairs(const std::uint8_t* asleep) {
   const std::size_t n = pair_first_.size();
-  partition_first_.resize(n);
-  partition_second_.resize(n);
+  resize_column(partition_first_, n);
+  resize_column(partition_second_, n);
   std::size_t active = 0, resting = n;
   for (std::size_t k = 0; k < n; ++k)  // active pairs from the front, resting ones from the back (reversed)
     if (!(asleep[pair_first_[k]] && asleep[pair_second_[k]])) {
@@ -105,21 +106,21 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
   const Grid grid = make_grid(particles, skin_);
   const std::size_t cell_count = static_cast<std::size_t>(grid.dims[0] * grid.dims[1] * grid.dims[2]);
   std::vector<std::size_t>& ball_cell = ball_cell_;  // a member: no allocation once grown
-  ball_cell.resize(n);
-  cell_start_.assign(cell_count + 1, 0);
+  resize_column(ball_cell, n);
+  fill_column(cell_start_, cell_count + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const Vector3& p = particles.position[i];
     ball_cell[i] = grid.flat(grid.cell(p, 0), grid.cell(p, 1), grid.cell(p, 2));
     ++cell_start_[ball_cell[i] + 1];
   }
   for (std::size_t c = 0; c < cell_count; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_balls_.assign(n, 0);
-  cell_cursor_.assign(cell_start_.begin(), cell_start_.end() - 1);
+  fill_column(cell_balls_, n, 0);
+  copy_into_column(cell_cursor_, cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) cell_balls_[static_cast<std::size_t>(cell_cursor_[ball_cell[i]]++)] = static_cast<std::int32_t>(i);
   // The balls' positions and radii copied in cell order: the cells x = lo..hi
   // of one (y, z) row are then one contiguous run, read straight through.
   // Pairs come out in the same order as cell by cell, ball by ball.
-  cell_sorted_.resize(n);
+  resize_column(cell_sorted_, n);
   for (std::size_t k = 0; k < n; ++k) {
     const auto j = static_cast<std::size_t>(cell_balls_[k]);
     const Vector3& q = particles.position[j];
@@ -181,6 +182,10 @@ void NeighbourSearch::rebuild_pairs(const Particles& particles) {
   candidate_checks_ = examined;
   auto& firsts = thread_firsts_;
   auto& seconds = thread_seconds_;
+  std::size_t total = 0;
+  for (int t = 0; t < threads; ++t) total += firsts[static_cast<std::size_t>(t)].size();
+  reserve_with_headroom(pair_first_, total);
+  reserve_with_headroom(pair_second_, total);
   for (int t = 0; t < threads; ++t) {
     pair_first_.insert(pair_first_.end(), firsts[static_cast<std::size_t>(t)].begin(), firsts[static_cast<std::size_t>(t)].end());
     pair_second_.insert(pair_second_.end(), seconds[static_cast<std::size_t>(t)].begin(), seconds[static_cast<std::size_t>(t)].end());
@@ -227,7 +232,7 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
     wall_active_[w] = active;
   }
   const bool list_all = wall_reference_.size() != n || wall_offsets_.size() != n + 1 || walls_changed || wall_skin_ != skin_;
-  if (list_all) wall_reference_.assign(n, Vector3::Zero());
+  if (list_all) fill_column(wall_reference_, n, Vector3(Vector3::Zero()));
   wall_skin_ = skin_;
   const double limit_squared = 0.25 * skin_ * skin_;
   const int threads = thread_count_for(std::max(n, wall_candidates_.size()));
@@ -237,7 +242,7 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
   if (per_thread.size() < static_cast<std::size_t>(threads)) per_thread.resize(static_cast<std::size_t>(threads));
   for (WallListingScratch& scratch : per_thread) scratch.candidates.clear();  // a team smaller than asked for leaves none stale
   std::vector<std::int32_t>& counts = spare_wall_offsets_;
-  counts.assign(n + 1, 0);
+  fill_column(counts, n + 1, 0);
   std::size_t listed = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : listed)
   {
@@ -269,7 +274,7 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
   for (std::size_t i = 0; i < n; ++i) counts[i + 1] += counts[i];
   wall_offsets_.swap(counts);
   wall_candidates_.clear();
-  wall_candidates_.reserve(static_cast<std::size_t>(wall_offsets_[n]));
+  reserve_with_headroom(wall_candidates_, static_cast<std::size_t>(wall_offsets_[n]));
   for (int t = 0; t < threads; ++t) {
     const std::vector<WallCandidate>& chunk = per_thread[static_cast<std::size_t>(t)].candidates;
     wall_candidates_.insert(wall_candidates_.end(), chunk.begin(), chunk.end());
@@ -278,19 +283,20 @@ void NeighbourSearch::rebuild_wall_candidates(const Particles& particles, const 
 
 void NeighbourSearch::on_permute(const std::vector<std::int32_t>& kept) {
   if (wall_offsets_.size() != wall_reference_.size() + 1) return;  // never listed: the next rebuild lists every ball
-  std::vector<Vector3> reference(kept.size());
-  std::vector<std::int32_t> offsets(kept.size() + 1, 0);
-  std::vector<WallCandidate> candidates;
+  std::vector<std::int32_t>& offsets = spare_wall_offsets_;  // rebuild_wall_candidates' spare, free between rebuilds
+  std::vector<WallCandidate>& candidates = spare_wall_candidates_;
+  resize_column(offsets, kept.size() + 1);
+  offsets[0] = 0;
+  candidates.clear();
+  reserve_with_headroom(candidates, wall_candidates_.size());
   for (std::size_t i = 0; i < kept.size(); ++i) {
-    const auto old = static_cast<std::size_t>(kept[i]);
-    reference[i] = wall_reference_[old];
-    const auto list = wall_candidates(old);
+    const auto list = wall_candidates(static_cast<std::size_t>(kept[i]));
     candidates.insert(candidates.end(), list.begin(), list.end());
     offsets[i + 1] = static_cast<std::int32_t>(candidates.size());
   }
-  wall_reference_ = std::move(reference);
-  wall_offsets_ = std::move(offsets);
-  wall_candidates_ = std::move(candidates);
+  gather_column(wall_reference_, kept, spare_wall_reference_);
+  wall_offsets_.swap(offsets);
+  wall_candidates_.swap(candidates);
 }
 
 void NeighbourSearch::save_state(StateArchive& archive) const {

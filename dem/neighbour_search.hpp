@@ -91,6 +91,8 @@ class NeighbourSearch {
   };
   std::vector<WallListingScratch> thread_wall_listings_;  // kept between rebuilds: no allocation once grown
   std::vector<std::int32_t> spare_wall_offsets_;          // the new offsets, swapped with wall_offsets_
+  std::vector<WallCandidate> spare_wall_candidates_;      // on_permute's, swapped with wall_candidates_
+  std::vector<Vector3> spare_wall_reference_;             // on_permute's, swapped with wall_reference_
   std::vector<std::int32_t> cell_start_, cell_balls_, cell_cursor_;  // rebuild_pairs' cells (kept: no allocation once grown)
   std::vector<std::size_t> ball_cell_;                                // each ball's cell, in rebuild_pairs
   std::vector<std::array<double, 4>> cell_sorted_;              // x, y, z, radius of the balls in cell order

@@ -1,6 +1,8 @@
 // Ball construction and reordering for the structure-of-arrays state.
 #include "dem/particles.hpp"
 
+#include "dem/work_columns.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -34,28 +36,11 @@ std::size_t Particles::add(const BallDefinition& ball) {
   return id.size() - 1;
 }
 
-namespace {
-template <class Column>
-void permute_column(Column& column, const std::vector<std::int32_t>& kept) {
-  Column result;
-  result.reserve(kept.size());
-  for (const std::int32_t old_index : kept) result.push_back(column[static_cast<std::size_t>(old_index)]);
-  column.swap(result);
-}
-}  // namespace
-
-void Particles::permute(const std::vector<std::int32_t>& kept_old_indices) {
-  permute_column(id, kept_old_indices);
-  permute_column(position, kept_old_indices);
-  permute_column(velocity, kept_old_indices);
-  permute_column(spin, kept_old_indices);
-  permute_column(force, kept_old_indices);
-  permute_column(torque, kept_old_indices);
-  permute_column(radius, kept_old_indices);
-  permute_column(mass, kept_old_indices);
-  permute_column(inverse_mass, kept_old_indices);
-  permute_column(inverse_inertia, kept_old_indices);
-  permute_column(material, kept_old_indices);
+void Particles::permute(const std::vector<std::int32_t>& kept, ColumnSpares& spares) {
+  gather_column(id, kept, spares.ids);
+  for (auto* column : {&position, &velocity, &spin, &force, &torque}) gather_column(*column, kept, spares.vectors);
+  for (auto* column : {&radius, &mass, &inverse_mass, &inverse_inertia}) gather_column(*column, kept, spares.scalars);
+  gather_column(material, kept, spares.materials);
 }
 
 double Particles::max_radius() const {

@@ -41,9 +41,18 @@ struct Particles {
   // Appends a ball; m = rho 4/3 pi r^3, I = 2/5 m r^2. Returns its index.
   std::size_t add(const BallDefinition& ball);
 
+  // One spare column of each type that permute gathers into (kept by the caller between calls,
+  // so that a permutation allocates nothing once they have grown).
+  struct ColumnSpares {
+    std::vector<std::int64_t> ids;
+    std::vector<Vector3> vectors;
+    std::vector<double> scalars;
+    std::vector<std::int32_t> materials;
+  };
+
   // Keeps the balls at the given old indices, in that order (used to drop
   // removed balls and to sort balls spatially).
-  void permute(const std::vector<std::int32_t>& kept_old_indices);
+  void permute(const std::vector<std::int32_t>& kept_old_indices, ColumnSpares& spares);
 
   // The indices ordered by id (outputs list balls so, whatever the order in memory).
   std::vector<std::size_t> indices_by_id() const;

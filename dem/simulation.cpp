@@ -6,6 +6,7 @@
 
 #include "dem/parallel.hpp"
 #include "dem/spatial_order.hpp"
+#include "dem/work_columns.hpp"
 
 #include <omp.h>
 
@@ -372,8 +373,9 @@ double energy_carried_by_balls(const Particles& p, const std::vector<std::unique
 }  // namespace
 
 void Simulation::rebuild() {
-  std::vector<std::int32_t> kept;
-  kept.reserve(particles_.size());
+  std::vector<std::int32_t>& kept = kept_balls_;
+  kept.clear();
+  reserve_with_headroom(kept, particles_.size());
   const std::size_t before = removed_.size();
   const bool any_requested = !pending_removals_.empty();
   for (std::size_t i = 0; i < particles_.size(); ++i) {
@@ -393,8 +395,11 @@ void Simulation::rebuild() {
     permute_balls(kept);
     removed_energy_ += energy_before - energy_carried_by_balls(particles_, effects_);
   }
-  if (settings_.sort_interval > 0 && search_.rebuild_count() % settings_.sort_interval == 0 && particles_.size() > 1)
-    permute_balls(spatial_order(particles_, 2.0 * mean_radius(particles_) + search_.skin()));  // cells as the search's
+  if (settings_.sort_interval > 0 && search_.rebuild_count() % settings_.sort_interval == 0 && particles_.size() > 1) {
+    const double cell_size = 2.0 * mean_radius(particles_) + search_.skin();  // the search's cells
+    spatial_order(particles_, cell_size, sorted_balls_, sort_keys_);
+    permute_balls(sorted_balls_);
+  }
   search_.rebuild(particles_, walls_, sleep_ ? sleep_->asleep() : nullptr);
   contacts_->on_rebuild(particles_, search_);
   if (sleep_) sleep_->on_rebuild(search_, contacts_->pair_touching());
@@ -445,7 +450,7 @@ void Simulation::permute_balls(const std::vector<std::int32_t>& kept) {
   contacts_->on_permute(kept, particles_, search_);
   search_.on_permute(kept);
   for (const auto& effect : effects_) effect->on_permute(kept);
-  particles_.permute(kept);
+  particles_.permute(kept, column_spares_);
 }
 
 EnergyReport Simulation::energy() const {

@@ -133,6 +133,11 @@ class Simulation {
   NeighbourSearch search_;
   std::unique_ptr<SleepControl> sleep_;  // only when settings_.sleep is given
   std::vector<BallLinks> links_;         // ball_links()' list, kept
+  // rebuild()'s work columns, kept between rebuilds (dem/work_columns.hpp): the balls kept, the
+  // spatial order and its keys, and the spare columns the balls are permuted through.
+  std::vector<std::int32_t> kept_balls_, sorted_balls_;
+  std::vector<std::pair<std::uint64_t, std::int32_t>> sort_keys_;
+  Particles::ColumnSpares column_spares_;
   double critical_dt_ = 0, dt_ = 0, time_ = 0;
   std::uint64_t steps_ = 0;
   bool rebuild_requested_ = false;

@@ -1,6 +1,8 @@
 // The sleeping-ball controller; see the header for the rules.
 #include "dem/sleeping.hpp"
 
+#include "dem/work_columns.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -43,6 +45,8 @@ void SleepControl::wake_all(Particles& particles) {
 void SleepControl::on_rebuild(const NeighbourSearch& search, const std::vector<std::uint8_t>& touching) {
   boundary_pairs_.clear();
   boundary_touching_.clear();
+  reserve_with_headroom(boundary_pairs_, search.active_pair_count());  // room for all: no allocation as sleep spreads
+  reserve_with_headroom(boundary_touching_, search.active_pair_count());
   const auto& first = search.pair_first();
   const auto& second = search.pair_second();
   for (std::size_t k = 0; k < search.active_pair_count(); ++k) {
@@ -54,7 +58,8 @@ void SleepControl::on_rebuild(const NeighbourSearch& search, const std::vector<s
 
 void SleepControl::before_removal(const std::vector<std::int32_t>& kept, const NeighbourSearch& search,
                                   const std::vector<std::uint8_t>& touching, Particles& particles) {
-  std::vector<std::uint8_t> stays(asleep_.size(), 0);
+  std::vector<std::uint8_t>& stays = spare_asleep_;  // free outside on_permute
+  fill_column(stays, asleep_.size(), std::uint8_t{0});
   for (const std::int32_t i : kept) stays[static_cast<std::size_t>(i)] = 1;
   const auto& first = search.pair_first();
   const auto& second = search.pair_second();
@@ -70,14 +75,8 @@ void SleepControl::before_removal(const std::vector<std::int32_t>& kept, const N
 }
 
 void SleepControl::on_permute(const std::vector<std::int32_t>& kept) {
-  std::vector<std::uint8_t> asleep(kept.size());
-  std::vector<double> quiet(kept.size());
-  for (std::size_t i = 0; i < kept.size(); ++i) {
-    asleep[i] = asleep_[static_cast<std::size_t>(kept[i])];
-    quiet[i] = quiet_time_[static_cast<std::size_t>(kept[i])];
-  }
-  asleep_.swap(asleep);
-  quiet_time_.swap(quiet);
+  gather_column(asleep_, kept, spare_asleep_);
+  gather_column(quiet_time_, kept, spare_quiet_time_);
   rebuild_awake_list();
   boundary_pairs_.clear();  // the lists are rebuilt next
   boundary_touching_.clear();
@@ -95,11 +94,11 @@ void SleepControl::list_link_neighbours(std::span<const BallLinks> links) {
         if (a < n && b < n && a != b) visit(a, b);
       }
   };
-  link_offsets_.assign(n + 1, 0);
+  fill_column(link_offsets_, n + 1, 0);
   each_link([&](std::size_t a, std::size_t b) { ++link_offsets_[a + 1], ++link_offsets_[b + 1]; });
   for (std::size_t i = 0; i < n; ++i) link_offsets_[i + 1] += link_offsets_[i];
-  link_neighbours_.resize(static_cast<std::size_t>(link_offsets_[n]));
-  row_fill_.assign(link_offsets_.begin(), link_offsets_.end() - 1);
+  resize_column(link_neighbours_, static_cast<std::size_t>(link_offsets_[n]));
+  copy_into_column(row_fill_, link_offsets_.begin(), link_offsets_.end() - 1);
   each_link([&](std::size_t a, std::size_t b) {
     link_neighbours_[static_cast<std::size_t>(row_fill_[a]++)] = static_cast<std::int32_t>(b);
     link_neighbours_[static_cast<std::size_t>(row_fill_[b]++)] = static_cast<std::int32_t>(a);

@@ -91,6 +91,8 @@ class SleepControl {
   std::uint64_t check_period_steps_ = 0;  // set from the time step at the first update
   std::vector<std::uint8_t> asleep_;
   std::vector<double> quiet_time_;        // s, per ball
+  std::vector<std::uint8_t> spare_asleep_;  // on_permute's, swapped with asleep_ (and before_removal's flags)
+  std::vector<double> spare_quiet_time_;    // on_permute's, swapped with quiet_time_
   std::vector<std::int32_t> awake_;
   std::vector<std::int32_t> boundary_pairs_;     // pair-list indices with exactly one sleeper
   std::vector<std::uint8_t> boundary_touching_;  // their touching flags at the last rebuild

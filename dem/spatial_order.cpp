@@ -1,6 +1,8 @@
 // Morton order of the balls; see the header.
 #include "dem/spatial_order.hpp"
 
+#include "dem/work_columns.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -26,25 +28,32 @@ std::uint64_t morton_key(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
 }
 
 std::vector<std::int32_t> spatial_order(const Particles& particles, double cell_size) {
+  std::vector<std::int32_t> order;
+  std::vector<std::pair<std::uint64_t, std::int32_t>> keys;
+  spatial_order(particles, cell_size, order, keys);
+  return order;
+}
+
+void spatial_order(const Particles& particles, double cell_size, std::vector<std::int32_t>& order,
+                   std::vector<std::pair<std::uint64_t, std::int32_t>>& keys) {
   if (!(cell_size > 0.0)) throw std::invalid_argument("spatial order: the cell size must be > 0 m");
   const std::size_t n = particles.size();
-  std::vector<std::int32_t> order(n);
-  if (n == 0) return order;
+  resize_column(order, n);
+  resize_column(keys, n);
+  if (n == 0) return;
   Vector3 low = particles.position.front();
   for (const Vector3& p : particles.position) low = low.cwiseMin(p);
   constexpr double largest_cell = (1 << 21) - 1;
-  std::vector<std::pair<std::uint64_t, std::int32_t>> keyed(n);
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t cell[3];
     for (int a = 0; a < 3; ++a) {
       const double c = std::floor((particles.position[i][a] - low[a]) / cell_size);
       cell[a] = static_cast<std::uint32_t>(c >= 0.0 ? std::min(c, largest_cell) : 0.0);  // NaN to 0: the step reports it
     }
-    keyed[i] = {morton_key(cell[0], cell[1], cell[2]), static_cast<std::int32_t>(i)};
+    keys[i] = {morton_key(cell[0], cell[1], cell[2]), static_cast<std::int32_t>(i)};
   }
-  std::sort(keyed.begin(), keyed.end());
-  for (std::size_t k = 0; k < n; ++k) order[k] = keyed[k].second;
-  return order;
+  std::sort(keys.begin(), keys.end());  // introsort: no allocation
+  for (std::size_t k = 0; k < n; ++k) order[k] = keys[k].second;
 }
 
 }  // namespace talus::dem

@@ -9,6 +9,7 @@
 #include "dem/particles.hpp"
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace talus::dem {
@@ -20,5 +21,9 @@ std::uint64_t morton_key(std::uint32_t x, std::uint32_t y, std::uint32_t z);
 // `cell_size` m from the lowest corner of the balls' box; coordinates beyond
 // 2^21 - 1 cells clamped), ties by index: a permutation for Particles::permute.
 std::vector<std::int32_t> spatial_order(const Particles& particles, double cell_size);
+// The same into `order`, with `keys` for the sort: both kept by the caller, so that a sort
+// allocates nothing once they have grown.
+void spatial_order(const Particles& particles, double cell_size, std::vector<std::int32_t>& order,
+                   std::vector<std::pair<std::uint64_t, std::int32_t>>& keys);
 
 }  // namespace talus::dem

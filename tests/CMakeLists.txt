@@ -41,6 +41,12 @@ function(talus_stage_tests stage)
 endfunction()
 
 talus_stage_tests(dem talus_dem)
+# The allocation count replaces the global operator new, so it has an executable of its own.
+add_executable(test_dem_allocations ${CMAKE_CURRENT_SOURCE_DIR}/dem/allocations/test_step_allocations.cpp)
+target_link_libraries(test_dem_allocations PRIVATE Catch2::Catch2WithMain talus_dem)
+target_include_directories(test_dem_allocations PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+catch_discover_tests(test_dem_allocations TEST_SPEC "[fast]" TEST_PREFIX "dem: " DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS fast ENVIRONMENT "OMP_NUM_THREADS=1")
 talus_stage_tests(ingest talus_ingest talus_mesh GDAL::GDAL)
 talus_stage_tests(mesh talus_mesh talus_ingest)
 talus_stage_tests(coupling talus_coupling talus_pipeline netCDF::netcdf PkgConfig::NETCDF_CXX4 nlohmann_json::nlohmann_json)
