@@ -8,7 +8,6 @@
 // of a settling heap's steps (tests/dem/allocations/).
 #pragma once
 
-#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -45,15 +44,6 @@ void gather_column(std::vector<T>& column, const std::vector<std::int32_t>& kept
   resize_column(spare, kept.size());
   for (std::size_t i = 0; i < kept.size(); ++i) spare[i] = column[static_cast<std::size_t>(kept[i])];
   column.swap(spare);
-}
-
-// The same, but the column keeps its storage: gathered into `spare`, then copied back.
-template <class T>
-void gather_column_in_place(std::vector<T>& column, const std::vector<std::int32_t>& kept, std::vector<T>& spare) {
-  resize_column(spare, kept.size());
-  for (std::size_t i = 0; i < kept.size(); ++i) spare[i] = column[static_cast<std::size_t>(kept[i])];
-  column.resize(kept.size());
-  std::copy(spare.begin(), spare.end(), column.begin());
 }
 
 }  // namespace talus::dem
