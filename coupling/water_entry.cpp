@@ -14,6 +14,7 @@
 #include "coupling/water_entry.hpp"
 
 #include "dem/parallel.hpp"
+#include "dem/work_columns.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -80,10 +81,7 @@ class WaterEntry final : public dem::Effect {
 
   void on_permute(const std::vector<std::int32_t>& kept) override {
     if (entered_.empty()) return;
-    std::vector<std::uint8_t> permuted;
-    permuted.reserve(kept.size());
-    for (const std::int32_t old_index : kept) permuted.push_back(entered_[static_cast<std::size_t>(old_index)]);
-    entered_.swap(permuted);
+    dem::gather_column(entered_, kept, spare_entered_);  // no allocation once grown
   }
 
   // Checkpoints: the per-ball column and the events recorded so far (the record is the run's).
@@ -99,6 +97,7 @@ class WaterEntry final : public dem::Effect {
  private:
   WaterEntrySettings settings_;
   std::vector<std::uint8_t> entered_;  // per ball: already recorded
+  std::vector<std::uint8_t> spare_entered_;  // on_permute's, swapped with entered_
 };
 
 class WaterForces final : public dem::Effect {

@@ -10,6 +10,21 @@ set(TALUS_TEST_COMMON_HEADERS <catch2/catch_test_macros.hpp> <catch2/matchers/ca
     <string> <vector> ${PROJECT_SOURCE_DIR}/dem/simulation.hpp)
 set(TALUS_TEST_PIPELINE_HEADERS <nlohmann/json.hpp> <fmt/format.h> ${PROJECT_SOURCE_DIR}/pipeline/config.hpp)
 
+# Registers a test executable's cases with ctest, prefixed with the stage: each
+# tag [fast] or [slow] becomes a label. One OpenMP thread per test: ctest -j2
+# already fills both cores; tests of threading set their thread count
+# themselves. Catch2 3.7's discovery has no tags-as-labels option, so each tag
+# is discovered with its own label; a test carrying neither tag still runs,
+# labelled "untagged".
+function(talus_discover_tests target stage)
+  foreach(speed fast slow)
+    catch_discover_tests(${target} TEST_SPEC "[${speed}]" TEST_PREFIX "${stage}: " TEST_LIST ${target}_${speed}
+      DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${speed} ENVIRONMENT "OMP_NUM_THREADS=1")
+  endforeach()
+  catch_discover_tests(${target} TEST_SPEC "~[fast]~[slow]" TEST_PREFIX "${stage}: " TEST_LIST ${target}_untagged
+    DISCOVERY_MODE PRE_TEST PROPERTIES LABELS untagged ENVIRONMENT "OMP_NUM_THREADS=1")
+endfunction()
+
 function(talus_stage_tests stage)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   if(NOT sources)
@@ -28,28 +43,26 @@ function(talus_stage_tests stage)
       target_precompile_headers(test_${stage} PRIVATE ${TALUS_TEST_PIPELINE_HEADERS})
     endif()
   endif()
-  # One OpenMP thread per test: ctest -j2 already fills both cores; tests of
-  # threading set their thread count themselves. Catch2 3.7's discovery has
-  # no tags-as-labels option, so each tag is discovered with its own label;
-  # a test carrying neither tag still runs, labelled "untagged".
-  foreach(speed fast slow)
-    catch_discover_tests(test_${stage} TEST_SPEC "[${speed}]" TEST_PREFIX "${stage}: " TEST_LIST test_${stage}_${speed}
-      DISCOVERY_MODE PRE_TEST PROPERTIES LABELS ${speed} ENVIRONMENT "OMP_NUM_THREADS=1")
-  endforeach()
-  catch_discover_tests(test_${stage} TEST_SPEC "~[fast]~[slow]" TEST_PREFIX "${stage}: " TEST_LIST test_${stage}_untagged
-    DISCOVERY_MODE PRE_TEST PROPERTIES LABELS untagged ENVIRONMENT "OMP_NUM_THREADS=1")
+  talus_discover_tests(test_${stage} ${stage})
+endfunction()
+
+# The "no allocation in the step" tests of a stage (tests/<stage>/allocations/) count the
+# allocations through a replaced global operator new (support/allocation_counter.cpp), so
+# they have an executable of their own: test_<stage>_allocations.
+function(talus_allocation_tests stage)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/allocations/*.cpp)
+  add_executable(test_${stage}_allocations ${sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/allocation_counter.cpp)
+  target_link_libraries(test_${stage}_allocations PRIVATE Catch2::Catch2WithMain ${ARGN})
+  target_include_directories(test_${stage}_allocations PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/${stage})
+  talus_discover_tests(test_${stage}_allocations ${stage})
 endfunction()
 
 talus_stage_tests(dem talus_dem)
-# The allocation count replaces the global operator new, so it has an executable of its own.
-add_executable(test_dem_allocations ${CMAKE_CURRENT_SOURCE_DIR}/dem/allocations/test_step_allocations.cpp)
-target_link_libraries(test_dem_allocations PRIVATE Catch2::Catch2WithMain talus_dem)
-target_include_directories(test_dem_allocations PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-catch_discover_tests(test_dem_allocations TEST_SPEC "[fast]" TEST_PREFIX "dem: " DISCOVERY_MODE PRE_TEST
-  PROPERTIES LABELS fast ENVIRONMENT "OMP_NUM_THREADS=1")
+talus_allocation_tests(dem talus_dem)
 talus_stage_tests(ingest talus_ingest talus_mesh GDAL::GDAL)
 talus_stage_tests(mesh talus_mesh talus_ingest)
 talus_stage_tests(coupling talus_coupling talus_pipeline netCDF::netcdf PkgConfig::NETCDF_CXX4 nlohmann_json::nlohmann_json)
+talus_allocation_tests(coupling talus_coupling)
 # The report tests decode PNGs (libpng) and write GeoTIFF DTMs with the ingest tests' writer.
 find_package(PNG REQUIRED)
 talus_stage_tests(pipeline talus_pipeline nlohmann_json::nlohmann_json hdf5::hdf5 hdf5::hdf5_hl GDAL::GDAL PNG::PNG)

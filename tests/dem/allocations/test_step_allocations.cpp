@@ -1,64 +1,14 @@
 // "No allocation in the step" (issue 8): once a scene's lists have grown to
 // their working size, stepping allocates no memory: neighbour rebuilds,
-// spatial sorts, sleeping and waking, removals of no ball and the energy
-// measurement included. Counted by replacing the global operator new of this
-// executable (its own, so that the other dem tests keep the sanitizers'
-// checks of new against delete); the memory still comes from malloc.
-// TALUS_TEST_ALLOCATION_TRACE=1 prints a backtrace of each counted allocation.
+// spatial sorts, sleeping and waking and the energy measurement included.
+// Counted with tests/support/allocation_counter.hpp (an executable of its own).
 #include "dem/test_hard_support.hpp"
+#include "support/allocation_counter.hpp"
 
 #include "dem/bonds.hpp"
 #include "dem/contact_model.hpp"
 
 #include <catch2/catch_test_macros.hpp>
-
-#include <execinfo.h>
-#include <unistd.h>
-
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<std::size_t> allocation_count{0};
-
-void count_allocation() {
-  if (!counting.load(std::memory_order_relaxed)) return;
-  allocation_count.fetch_add(1, std::memory_order_relaxed);
-  static const bool trace = std::getenv("TALUS_TEST_ALLOCATION_TRACE") != nullptr;
-  if (!trace) return;
-  void* frames[12];
-  const int depth = backtrace(frames, 12);  // glibc's backtrace, which does not allocate once loaded
-  backtrace_symbols_fd(frames, depth, STDERR_FILENO);
-  (void)!write(STDERR_FILENO, "----\n", 5);
-}
-
-void* allocate(std::size_t size) {
-  count_allocation();
-  if (void* memory = std::malloc(size == 0 ? 1 : size)) return memory;
-  throw std::bad_alloc();
-}
-void* allocate_aligned(std::size_t size, std::align_val_t alignment) {
-  count_allocation();
-  const auto align = static_cast<std::size_t>(alignment);
-  if (void* memory = std::aligned_alloc(align, (size + align - 1) / align * align)) return memory;
-  throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) { return allocate(size); }
-void* operator new[](std::size_t size) { return allocate(size); }
-void* operator new(std::size_t size, std::align_val_t alignment) { return allocate_aligned(size, alignment); }
-void* operator new[](std::size_t size, std::align_val_t alignment) { return allocate_aligned(size, alignment); }
-void operator delete(void* memory) noexcept { std::free(memory); }
-void operator delete[](void* memory) noexcept { std::free(memory); }
-void operator delete(void* memory, std::size_t) noexcept { std::free(memory); }
-void operator delete[](void* memory, std::size_t) noexcept { std::free(memory); }
-void operator delete(void* memory, std::align_val_t) noexcept { std::free(memory); }
-void operator delete[](void* memory, std::align_val_t) noexcept { std::free(memory); }
-void operator delete(void* memory, std::size_t, std::align_val_t) noexcept { std::free(memory); }
-void operator delete[](void* memory, std::size_t, std::align_val_t) noexcept { std::free(memory); }
 
 using namespace talus::dem;
 using namespace talus::dem::test;
@@ -164,12 +114,11 @@ void step_to(Simulation& sim, double end) {
 // The allocations of the steps to `end` s; `rebuilds`: the neighbour rebuilds among them.
 std::size_t count_allocations(Simulation& sim, double end, std::uint64_t& rebuilds) {
   const std::uint64_t rebuilds_before = sim.neighbour_search().rebuild_count();
-  allocation_count = 0;
-  counting = true;
+  talus::test::start_counting_allocations();
   step_to(sim, end);
-  counting = false;
+  const std::size_t allocations = talus::test::stop_counting_allocations();
   rebuilds = sim.neighbour_search().rebuild_count() - rebuilds_before;
-  return allocation_count;
+  return allocations;
 }
 
 }  // namespace
