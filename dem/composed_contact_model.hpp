@@ -354,6 +354,7 @@ class ComposedContactModel final : public ContactModel {
   void compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                          bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t active_balls);
   struct WallScratch {  // per thread
+    WallScratch() { geometry.reserve(MeshContactScratch::typical_capacity); }  // no allocation at a ball's first many-contact step
     std::vector<WallContactGeometry> geometry;
     MeshContactScratch scratch;
     std::array<WallContactRecord, WallContactTable::capacity> records;

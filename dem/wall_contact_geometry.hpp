@@ -9,6 +9,7 @@
 
 #include "dem/walls.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -46,6 +47,14 @@ struct MeshContactScratch {
   };
   std::vector<Hit> hits;
   std::vector<std::int32_t> accepted_edges, accepted_vertices;
+  // Room for the triangles a ball touches at once on any mesh but a very fine one, so that the
+  // first ball to touch a corner of many triangles does not make a step allocate.
+  static constexpr std::size_t typical_capacity = 64;
+  MeshContactScratch() {
+    hits.reserve(typical_capacity);
+    accepted_edges.reserve(typical_capacity);
+    accepted_vertices.reserve(typical_capacity);
+  }
 };
 
 // Appends the contacts of a ball (centre, radius) with the candidate triangles of one mesh.

@@ -222,7 +222,7 @@ SceneConfig read_scene_config(const toml::table& root) {
   if (const auto* domain = optional_table(root, "domain")) config.domain = DomainConfig{float3(*domain, "min"), float3(*domain, "max")};
   const auto& neighbour = required_table(root, "neighbour");
   config.neighbour = {number(neighbour, "skin"),
-                      static_cast<std::uint32_t>(std::min<std::int64_t>(neighbour.at("sort_interval").value<std::int64_t>().value(), UINT32_MAX))};
+                      static_cast<std::uint32_t>(neighbour.at("sort_interval").value<std::int64_t>().value())};  // <= 2^32 - 1: validated
   const auto& sleep = required_table(root, "sleep");
   config.sleep = {sleep.at("enabled").value<bool>().value(), number(sleep, "speed"), number(sleep, "time"),
                   number(sleep, "wake_speed")};

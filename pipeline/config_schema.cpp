@@ -119,6 +119,7 @@ std::vector<TableSpec> general_tables() {
                  .doc = "Absolute skin distance: pairs closer than r1 + r2 + skin are listed; the list "
                         "is rebuilt once a ball has moved skin/2."},
                 {.name = "sort_interval", .type = Integer, .default_value = std::int64_t{20}, .minimum = at_least(0),
+                 .maximum = at_most(4294967295.0),  // the engine's 32-bit count
                  .doc = "The balls are put in spatial (Morton) order at every this-many-th rebuild, the first "
                         "included, so that balls near each other are near in memory (faster contact loops); 0: "
                         "never. Outputs name balls by id and list them in id order either way; the order of "

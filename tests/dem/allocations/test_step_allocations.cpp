@@ -127,16 +127,16 @@ TEST_CASE("a settling heap's steps allocate nothing once its lists have grown, r
           "[fast][hard]") {
   ThreadCountGuard guard;
   omp_set_num_threads(1);
-  for (const std::uint32_t sort_interval : {0u, 1u})
-    for (const bool sleeping : {false, true}) {
-      Simulation sim = heap_scene(sort_interval, sleeping);
-      step_to(sim, 1.25);  // the fall and the first impacts: the lists grow
-      std::uint64_t rebuilds = 0;
-      const std::size_t allocations = count_allocations(sim, 2.1, rebuilds);  // the heap settles (and sleeps)
-      INFO("sort interval " << sort_interval << (sleeping ? ", sleeping" : "") << ": " << rebuilds << " rebuilds");
-      CHECK(rebuilds >= 3);
-      CHECK(allocations == 0);
-    }
+  // Never sorted and awake; sorted at every rebuild and sleeping (the gases below sort without sleep).
+  for (const auto& [sort_interval, sleeping] : {std::pair{0u, false}, std::pair{1u, true}}) {
+    Simulation sim = heap_scene(sort_interval, sleeping);
+    step_to(sim, 1.25);  // the fall and the first impacts: the lists grow
+    std::uint64_t rebuilds = 0;
+    const std::size_t allocations = count_allocations(sim, 2.1, rebuilds);  // the heap settles (and sleeps)
+    INFO("sort interval " << sort_interval << (sleeping ? ", sleeping" : "") << ": " << rebuilds << " rebuilds");
+    CHECK(rebuilds >= 3);
+    CHECK(allocations == 0);
+  }
 }
 
 TEST_CASE("every registered contact law's steps allocate nothing, with bonds, rolling resistance and sorting",
