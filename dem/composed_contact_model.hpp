@@ -131,7 +131,9 @@ class ComposedContactModel final : public ContactModel {
     // (a rebuild removes balls, then may sort them: the sort keeps every ball).
     if (pairs_numbered_as_balls_) release_pairs_of_removed_balls(kept_flags, particles, search);
     pairs_numbered_as_balls_ = false;
-    // The new table in the spare columns of lay_out_wall_slots, then swapped: no allocation once grown.
+    // The new table in columns of its own, then swapped: no allocation once grown. Not in
+    // lay_out_wall_slots' spares: the table would then return to its own buffers after a sort,
+    // which cost 10 % on two threads (bench/RESULTS.md, issue 8, session 13).
     std::vector<std::uint8_t>& count = permuted_wall_count_;
     std::vector<std::int32_t>& first_slot = permuted_wall_first_slot_;
     std::vector<WallContactRecord>& records = permuted_wall_records_;
