@@ -353,11 +353,16 @@ void ComposedContactModel<Law>::ball_wall_of_reachable(Particles& p, const Neigh
 }
 
 // Ball-wall contacts over all balls in contiguous blocks of equal work, one per thread, each ball's
-// buffered ball-ball forces (threads 1..) added first.
+// buffered ball-ball forces (threads 1..) added first. A block goes by chunks of 64 balls: the
+// buffers of the chunk summed in a loop of their own (short and branch-free), then the wall
+// contacts of the chunk's balls that can reach a wall, while the chunk's forces are in the L1
+// cache. (Looking at every ball for wall slots, as this loop first did, cost 3 % of the slope
+// benchmark's time on two threads: bench/RESULTS.md, issue 8, session 14.)
 template <class Law>
 void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                                                     double dt, bool measure_energy, const std::uint8_t* asleep, int threads,
                                                     WallLoopSums& sums) {
+  constexpr std::size_t chunk_balls = 64;
   const std::size_t n = p.size();
   DissipationTally dissipation;
   double elastic = 0;
@@ -379,18 +384,27 @@ void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const Neighbou
       block_begin = detail::balanced_ball_block_start(offsets.data(), n, thread, team);
       block_end = detail::balanced_ball_block_start(offsets.data(), n, thread + 1, team);
     }
-    for (std::size_t i = block_begin; i < block_end; ++i) {
+    // The balls that can reach a wall, ascending (the table lists them at every compute): from the block's first on.
+    const std::int32_t* reachable = walls_.reachable.data();
+    const std::size_t reachable_count = walls_.reachable.size();
+    std::size_t next = static_cast<std::size_t>(std::lower_bound(reachable, reachable + reachable_count, static_cast<std::int32_t>(block_begin)) - reachable);
+    for (std::size_t chunk = block_begin; chunk < block_end; chunk += chunk_balls) {
+      const std::size_t chunk_end = std::min(chunk + chunk_balls, block_end);
       for (std::size_t t = 1; t < buffered; ++t) {  // ball-ball forces of the other threads, in thread order
-        Vector3& f = force_buffers_[t][i];
-        Vector3& m = torque_buffers_[t][i];
-        p.force[i] += f;
-        p.torque[i] += m;
-        f.setZero();
-        m.setZero();
+        for (std::size_t i = chunk; i < chunk_end; ++i) {
+          Vector3& f = force_buffers_[t][i];
+          Vector3& m = torque_buffers_[t][i];
+          p.force[i] += f;
+          p.torque[i] += m;
+          f.setZero();
+          m.setZero();
+        }
       }
-      constexpr std::size_t ahead = 8;
-      if (i + ahead < n && walls_.slots_of(i + ahead) != 0) prefetch_wall_slots(i + ahead);
-      ball_wall_if_any(i, p, search, walls, dt, measure_energy, asleep, work, local);
+      for (; next < reachable_count && static_cast<std::size_t>(reachable[next]) < chunk_end; ++next) {
+        constexpr std::size_t ahead = 8;
+        if (next + ahead < reachable_count) prefetch_wall_slots(static_cast<std::size_t>(reachable[next + ahead]));
+        ball_wall_if_any(static_cast<std::size_t>(reachable[next]), p, search, walls, dt, measure_energy, asleep, work, local);
+      }
     }
     dissipation += local.dissipation;
     elastic += local.elastic;
