@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <type_traits>
 #include <utility>
@@ -135,7 +136,23 @@ struct HalfStepFlags {
   double largest_displacement_squared = 0.0;
   double sum[3] = {0.0, 0.0, 0.0};
   bool finite() const { return std::isfinite(sum[0] + sum[1] + sum[2]); }
+  void merge(const HalfStepFlags& other) {  // the flags of both ranges (the sums finite exactly when both are)
+    for (int c = 0; c < 3; ++c) {
+      low[c] = std::min(low[c], other.low[c]);
+      high[c] = std::max(high[c], other.high[c]);
+      sum[c] += other.sum[c];
+    }
+    largest_displacement_squared = std::max(largest_displacement_squared, other.largest_displacement_squared);
+  }
 };
+
+// Balls a chunk of the first half-step has when several threads share it (claim_for_writing):
+// 128 balls' five written columns are 15 kB, 240 cache lines, well inside the 48 kB L1 cache.
+constexpr std::size_t claimed_chunk_balls = 128;
+// The largest block of balls whose lines are claimed: 25,000 balls a thread (the 50,000-ball slope)
+// gained 2 % from the claims, 100,000 (the 200,000-ball block, whose columns no cache holds) lost
+// 7 % (bench/RESULTS.md, issue 8, session 14).
+constexpr std::size_t claimed_block_limit_balls = 32768;
 
 // This thread's block of the n balls (or listed balls): the partition the loops over balls share.
 std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
@@ -180,6 +197,26 @@ HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, 
     if constexpr (Displacement) flags.largest_displacement_squared = std::max(flags.largest_displacement_squared, displacement_squared);
   }
   return flags;
+}
+
+// Claims for writing the cache lines of column[begin, end) (doubles), by storing back the value of
+// the first double of each line, before the first half-step's kernel writes them, when several
+// threads share the step. Measured on the two-thread slope benchmark, claimed for a whole block at
+// once: the kernel then took 0.87 and 0.92 s of the two threads' time instead of 1.24 and 1.96 s,
+// and the claims 0.21 and 0.29 s (bench/RESULTS.md, issue 8, session 14); on one thread the
+// kernel is no faster after them. The
+// likely reason, not established: these are stores to distinct lines, many of them waiting for
+// their lines at once, where the kernel's own stores (15 doubles a ball, in five columns) wait on
+// few lines at a time. A software prefetch for writing in the kernel did not help. The stored
+// values are unchanged, and so are the results (tests/dem/test_verification_free_fall.cpp).
+void claim_for_writing(double* column, std::size_t begin, std::size_t end) {
+  constexpr std::size_t line = 64;  // bytes
+  const auto address = reinterpret_cast<std::uintptr_t>(column + begin);
+  const std::size_t first = begin + (line - address % line) % line / sizeof(double);  // the first double that begins a line
+  for (std::size_t k = first; k < end; k += line / sizeof(double)) {
+    volatile double* cell = column + k;
+    *cell = *cell;
+  }
 }
 
 // Calls body(std::bool_constant<value>{}): a run-time flag made a template argument.
@@ -238,16 +275,26 @@ bool Simulation::first_half_step() {
 #pragma omp parallel num_threads(thread_count_for(count))
   {
     const std::pair<std::size_t, std::size_t> block = thread_block(count);
-    const std::size_t begin = block.first, end = block.second;  // not a structured binding: the lambdas below capture them
-    const HalfStepFlags flags = with_flag(check_moved, [&](auto displacement) {
-      return with_flag(bounds, [&](auto bounded) {
-        if (listed) return kick_drift_clear<displacement, true, false, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
-        return with_flag(accelerated, [&](auto with_acceleration) {
-          return kick_drift_clear<displacement, false, with_acceleration, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass,
-                                                                                  inverse_inertia, x0, nullptr, mass, acceleration);
+    // With several threads, the block goes by chunks, each chunk's lines claimed just before the
+    // kernel writes them (while they stay in the L1 cache: claimed for the whole block at once,
+    // the 200,000-ball block's columns were fetched twice). Listed (awake) balls lie scattered.
+    const bool claiming = !listed && omp_get_num_threads() > 1 && block.second - block.first <= claimed_block_limit_balls;
+    const std::size_t chunk = claiming ? claimed_chunk_balls : std::max<std::size_t>(block.second - block.first, 1);
+    HalfStepFlags flags;
+    for (std::size_t begin = block.first; begin < block.second; begin += chunk) {
+      const std::size_t end = std::min(block.second, begin + chunk);
+      if (claiming)
+        for (double* column : {x, v, w, f, t}) claim_for_writing(column, 3 * begin, 3 * end);
+      flags.merge(with_flag(check_moved, [&](auto displacement) {
+        return with_flag(bounds, [&](auto bounded) {
+          if (listed) return kick_drift_clear<displacement, true, false, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
+          return with_flag(accelerated, [&](auto with_acceleration) {
+            return kick_drift_clear<displacement, false, with_acceleration, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass,
+                                                                                    inverse_inertia, x0, nullptr, mass, acceleration);
+          });
         });
-      });
-    });
+      }));
+    }
 #pragma omp critical(talus_half_step)
     {
       for (int c = 0; c < 3; ++c) {

@@ -60,3 +60,42 @@ TEST_CASE("verification: free fall matches the parabola to 1e-9 relative, no dam
     CHECK(joules == 0.0);
   }
 }
+
+// The half-steps on several threads: 6,000 balls (each thread's block then runs its own part of the
+// kick, drift and the claims of its cache lines for writing, dem/simulation.cpp) fall apart from one
+// another. Each must follow its parabola as in the test above, and the state must be that of one
+// thread bit for bit: with no contact, nothing in a step depends on how the balls are shared out.
+TEST_CASE("verification: 6000 balls in free fall on two threads follow their parabolas and the one-thread run bit for bit",
+          "[verification][fast]") {
+  const SerialScope restore_thread_count;
+  const Vector3 g(0.0, 0.0, -9.81);
+  const auto run = [&g](int threads) {
+    Particles p;
+    for (int i = 0; i < 20; ++i)
+      for (int j = 0; j < 20; ++j)
+        for (int k = 0; k < 15; ++k)  // 3 m apart, radius 0.4 m: no two ever touch
+          p.add(ball(Vector3(3.0 * i, 3.0 * j, 100.0 + 3.0 * k), Vector3(0.1 * i, -0.05 * j, 0.2 * k), 0.4));
+    ContactSetup cs;
+    SimulationSettings s;
+    s.time_step = 1e-3;
+    s.threads = threads;
+    Simulation sim(std::move(p), {}, cs, effects_of(gravity(g)), s);
+    sim.run_steps(1000);
+    return sim;
+  };
+  const Simulation one = run(1), two = run(2);
+  REQUIRE(two.particles().size() == 6000);
+  const double t = two.time();
+  double worst_position = 0.0;
+  std::size_t differing = 0;
+  for (std::size_t b = 0; b < two.particles().size(); ++b) {
+    const int i = static_cast<int>(b / 300), j = static_cast<int>(b / 15 % 20), k = static_cast<int>(b % 15);
+    const Vector3 x0(3.0 * i, 3.0 * j, 100.0 + 3.0 * k), v0(0.1 * i, -0.05 * j, 0.2 * k);
+    const Vector3 exact = x0 + v0 * t + 0.5 * g * t * t;
+    worst_position = std::max(worst_position, (two.particles().position[b] - exact).norm() / (exact - x0).norm());
+    differing += two.particles().position[b] != one.particles().position[b] || two.particles().velocity[b] != one.particles().velocity[b];
+  }
+  UNSCOPED_INFO("6,000 balls in free fall, two threads: worst relative position error " << worst_position);
+  CHECK(worst_position < 1e-9);
+  CHECK(differing == 0);
+}
