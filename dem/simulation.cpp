@@ -204,11 +204,11 @@ HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, 
 // threads share the step. Measured on the two-thread slope benchmark, claimed for a whole block at
 // once: the kernel then took 0.87 and 0.92 s of the two threads' time instead of 1.24 and 1.96 s,
 // and the claims 0.21 and 0.29 s (bench/RESULTS.md, issue 8, session 14); on one thread the
-// kernel is no faster after them. The
-// likely reason, not established: these are stores to distinct lines, many of them waiting for
-// their lines at once, where the kernel's own stores (15 doubles a ball, in five columns) wait on
-// few lines at a time. A software prefetch for writing in the kernel did not help. The stored
-// values are unchanged, and so are the results (tests/dem/test_verification_free_fall.cpp).
+// kernel is no faster after them. The likely reason, not established: these are stores to
+// distinct lines, many of them waiting for their lines at once, where the kernel's own stores (15
+// doubles a ball, in five columns) wait on few lines at a time. A software prefetch for writing
+// in the kernel did not help. The stored values are unchanged, and so are the results
+// (tests/dem/test_verification_free_fall.cpp).
 void claim_for_writing(double* column, std::size_t begin, std::size_t end) {
   constexpr std::size_t line = 64;  // bytes
   const auto address = reinterpret_cast<std::uintptr_t>(column + begin);
