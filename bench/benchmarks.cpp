@@ -47,6 +47,11 @@ int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const B
   if (options.settle_steps >= 0) scene.settle_steps = options.settle_steps;
   if (options.skin > 0.0) scene.settings.skin = options.skin;
   if (options.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(options.sort_interval);
+  if (!options.liggghts_deck.empty()) {
+    write_liggghts_deck(scene, options, options.liggghts_deck);
+    std::printf("%s\nwrote the LIGGGHTS-PUBLIC deck %s/in.talus\n", scene.description.c_str(), options.liggghts_deck.c_str());
+    return 0;
+  }
   std::printf("%s\n", scene.description.c_str());
   std::printf("threads: %d, skin: %g m, spatial sort every %u rebuilds (0: never), effects off: %s, contact law: %s%s%s%s\n", options.threads, scene.settings.skin, scene.settings.sort_interval,
               disabled_list(options).c_str(),

@@ -70,7 +70,7 @@ std::vector<std::unique_ptr<dem::Effect>> bench_effects(const BenchmarkOptions& 
   check_disabled_names(options);
   std::vector<std::unique_ptr<dem::Effect>> effects;
   dem::EffectParameters gravity;
-  gravity.vectors["acceleration"] = dem::Vector3(0.0, 0.0, -9.81);
+  gravity.vectors["acceleration"] = dem::Vector3(0.0, 0.0, -bench_gravity);
   effects.push_back(dem::make_effect("gravity", gravity));
   if (rolling == RollingModel::sag_effect && !disabled(options, "rolling_resistance")) {
     dem::EffectParameters sag;

@@ -12,6 +12,7 @@
 #include "dem/walls.hpp"
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,8 @@ inline constexpr double bench_sag = 0.05;               // m
 inline constexpr double bench_rolling_friction = 0.1;   // mu_r of the rolling spring
 
 enum class RollingModel { sag_effect, rolling_spring };
+
+inline constexpr double bench_gravity = 9.81;  // m/s^2, along -z in both scenes
 
 // Contact parameters shared by both scenes (see bench/RESULTS.md): linear
 // 5e8 / 4e8 N/m contacts, friction 0.5, restitution 0.5, rolling resistance;
@@ -77,6 +80,11 @@ struct TimedRun {
   double particle_steps_per_second() const { return particle_steps / seconds; }
   double nanoseconds_per_particle_step() const { return 1e9 * seconds / particle_steps; }
 };
+
+// Writes the scene as a LIGGGHTS-PUBLIC 3.8 input deck into `directory`: in.talus, balls.data and
+// one STL file per mesh wall (bench/liggghts_deck.cpp says what is translated and how). Throws
+// std::invalid_argument for what the deck cannot express, naming what it supports.
+void write_liggghts_deck(const Scene& scene, const BenchmarkOptions& options, const std::filesystem::path& directory);
 
 // Builds the simulation from the scene, settles it, times the stepping.
 TimedRun time_scene(Scene scene, const BenchmarkOptions& options);

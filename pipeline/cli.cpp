@@ -196,6 +196,8 @@ void define_commands(CLI::App& app, Arguments& arguments) {
                             "Contact laws: linear (spring, Coulomb spring) or hertz (Hertz, Mindlin; E chosen for the linear laws' stiffness at impact)")
       ->check(CLI::IsMember(talus::bench::bench_laws))
       ->capture_default_str();
+  bench_command->add_option("--liggghts-deck", options.liggghts_deck,
+                            "Write the scene as a LIGGGHTS-PUBLIC 3.8 input deck into this directory and run nothing (slope, pile; bench/liggghts_side_by_side.sh)");
   auto& study = arguments.accuracy;
   bench_command->add_option("--plan", study.plan_file, "accuracy: the study's plan (scene and knobs)")->capture_default_str();
   bench_command->add_option("-o,--output", study.output_directory, "accuracy: output directory (tables, figures, runs)")->capture_default_str();

@@ -5,6 +5,9 @@
 # everything is present. Catch2 v3 comes from the backports suite of the
 # distribution already configured in apt's sources; the suite is added to that
 # existing source entry (no mirror host name is ever written here).
+# With --with-liggghts it also installs LIGGGHTS-PUBLIC 3.8 (Debian's liggghts
+# package, with its MPI launcher), the peer bench/liggghts_side_by_side.sh runs
+# beside Talus; nothing else needs it.
 set -euo pipefail
 
 packages=(
@@ -16,6 +19,12 @@ packages=(
   clang libclang-rt-dev libomp-dev
 )
 backport_packages=(libcatch2-dev)
+for argument in "$@"; do
+  case "$argument" in
+    --with-liggghts) packages+=(liggghts) ;;
+    *) echo "install-deps: unknown option '$argument'; valid: --with-liggghts" >&2; exit 2 ;;
+  esac
+done
 
 sudo_cmd=()
 if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi

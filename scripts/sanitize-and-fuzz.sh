@@ -75,7 +75,7 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=cl
   -DCMAKE_CXX_FLAGS="-O1 -g0" -DCMAKE_C_FLAGS="-O1 -g0" -DTALUS_SANITIZE=ON -DTALUS_FUZZ=ON
 harnesses=(scene_config raster_probe mesh_read)
 targets=("${harnesses[@]/#/fuzz_}")
-[ "${FUZZ_ONLY:-0}" = 1 ] || targets+=(talus test_dem test_dem_allocations test_ingest test_mesh test_coupling test_coupling_allocations test_pipeline)
+[ "${FUZZ_ONLY:-0}" = 1 ] || targets+=(talus test_bench test_dem test_dem_allocations test_ingest test_mesh test_coupling test_coupling_allocations test_pipeline)
 cmake --build "$build" -j"$jobs" --target "${targets[@]}"
 
 export ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:abort_on_error=1:strict_string_checks=1

@@ -58,6 +58,7 @@ function(talus_allocation_tests stage)
 endfunction()
 
 talus_stage_tests(dem talus_dem)
+talus_stage_tests(bench talus_bench)
 talus_allocation_tests(dem talus_dem)
 talus_stage_tests(ingest talus_ingest talus_mesh GDAL::GDAL)
 talus_stage_tests(mesh talus_mesh talus_ingest)

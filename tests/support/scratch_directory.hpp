@@ -6,6 +6,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -25,6 +26,7 @@ class ScratchDirectory {
     std::filesystem::create_directories(path_);
   }
   ~ScratchDirectory() {
+    if (std::getenv("TALUS_KEEP_SCRATCH")) return;  // set it to look at a failed test's files
     std::error_code ignored;
     std::filesystem::remove_all(path_, ignored);
   }
