@@ -69,6 +69,8 @@ int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const B
 // size unless --steps is given; --scale S runs only the sizes up to S.
 int run_sweep(const BenchmarkOptions& given) {
   BenchmarkOptions options = with_defaults(given);
+  if (!options.liggghts_deck.empty())
+    throw std::invalid_argument("--liggghts-deck writes one scene; for a size of the sweep use: slope --scale S --steps 10000 --liggghts-deck DIR");
   if (options.steps <= 0) options.steps = 10000;
   const double largest = given.scale > 1.0 ? given.scale : 20.0;
   std::printf("slope size sweep: %ld steps per size, threads %d, spatial sort every %ld rebuilds (-1: the scene's own, never), effects off: %s\n", options.steps, options.threads, options.sort_interval,

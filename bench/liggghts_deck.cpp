@@ -217,9 +217,15 @@ void write_liggghts_deck(const Scene& scene, const BenchmarkOptions& options, co
   script << "fix end_state all print " << last_step << " \"end state: kinetic energy ${kinetic} J, position checksum ${checksum} m\"\n";
   if (scene.settle_steps > 0) script << "run " << scene.settle_steps << "\n";
   script << "run " << timed_steps << "\n";
-  std::ofstream file(directory / "in.talus");
-  file << script.str();
-  if (!file) throw std::runtime_error("cannot write " + (directory / "in.talus").string());
+  // The input is written last, under a temporary name renamed when complete: a deck without
+  // in.talus is an unfinished one.
+  const std::filesystem::path input = directory / "in.talus", partial = directory / "in.talus.partial";
+  {
+    std::ofstream file(partial);
+    file << script.str();
+    if (!file.flush()) throw std::runtime_error("cannot write " + partial.string());
+  }
+  std::filesystem::rename(partial, input);
 }
 
 }  // namespace talus::bench
