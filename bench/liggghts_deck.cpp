@@ -60,6 +60,8 @@ void check_translatable(const Scene& scene, const BenchmarkOptions& options) {
   if (!scene.contact.shear_damping_during_slip) refuse("no shear damping during slip");
   if (options.zero_damping_ratios) refuse("--zero-damping-ratios");
   if (scene.particles.empty()) refuse("no balls");
+  for (const dem::Wall& wall : scene.walls)
+    if (!wall.active || std::isfinite(wall.removal_time)) refuse("a wall removed during the run ('" + wall.name + "')");
 }
 
 struct MeanBall {
@@ -138,7 +140,10 @@ std::vector<std::string> wall_geometries(const std::vector<dem::Wall>& walls, co
     n.cwiseAbs().maxCoeff(&axis);
     if (std::abs(std::abs(n[axis]) - 1.0) > 1e-12)
       throw std::invalid_argument("the LIGGGHTS deck takes planes on the axes only; wall '" + wall.name + "' is not");
-    geometries.push_back(std::string("primitive type 2 ") + "xyz"[axis] + "plane " + std::to_string(wall.plane.point[axis]));
+    std::ostringstream primitive;
+    primitive.precision(17);
+    primitive << "primitive type 2 " << "xyz"[axis] << "plane " << wall.plane.point[axis];
+    geometries.push_back(primitive.str());
   }
   if (mesh_count > 0) geometries.push_back("mesh n_meshes " + std::to_string(mesh_count) + " meshes" + meshes);
   return geometries;

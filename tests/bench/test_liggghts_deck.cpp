@@ -114,11 +114,23 @@ TEST_CASE("LIGGGHTS deck: the pile's planes become primitive walls and its settl
   const bench::Scene scene = bench::make_pile_scene(options, bench::RollingModel::sag_effect);
   bench::write_liggghts_deck(scene, options, directory.path());
   const std::string deck = text_of(directory.path() / "in.talus");
+  // The five planes, each at its coordinate to rounding: the floor at z = 0, the sides at 0 and 25 sqrt(0.1) m.
+  std::vector<std::pair<char, double>> planes;
+  for (std::size_t at = deck.find("primitive type 2 "); at != std::string::npos; at = deck.find("primitive type 2 ", at + 1)) {
+    std::istringstream words(deck.substr(at + std::string("primitive type 2 ").size()));
+    std::string kind;
+    double coordinate = -1;
+    words >> kind >> coordinate;
+    planes.emplace_back(kind[0], coordinate);
+  }
   const double side = 25.0 * std::sqrt(0.1);
-  std::ostringstream far_side;
-  far_side << "primitive type 2 xplane " << std::to_string(side);
-  REQUIRE_THAT(deck, ContainsSubstring("primitive type 2 zplane 0.000000") && ContainsSubstring(far_side.str()) &&
-                         ContainsSubstring("run 40000\nrun 20000"));
+  const std::vector<std::pair<char, double>> expected{{'z', 0.0}, {'x', 0.0}, {'x', side}, {'y', 0.0}, {'y', side}};
+  REQUIRE(planes.size() == expected.size());
+  for (std::size_t k = 0; k < planes.size(); ++k) {
+    REQUIRE(planes[k].first == expected[k].first);
+    REQUIRE_THAT(planes[k].second, WithinAbs(expected[k].second, 1e-14));
+  }
+  REQUIRE_THAT(deck, ContainsSubstring("run 40000\nrun 20000"));
 }
 
 TEST_CASE("LIGGGHTS deck: what hooke/stiffness cannot express is refused by name", "[bench][fast]") {
