@@ -38,6 +38,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 namespace talus::bench {
 
@@ -101,7 +102,7 @@ dem::Box deck_box(const Scene& scene) {
 
 void write_data_file(const dem::Particles& p, const dem::Box& box, const std::filesystem::path& file) {
   std::FILE* out = std::fopen(file.c_str(), "w");
-  if (!out) throw std::runtime_error("cannot write " + file.string());
+  if (!out) throw std::invalid_argument("cannot write the LIGGGHTS deck file " + file.string());
   std::fprintf(out, "LIGGGHTS data file written by talus bench\n\n%zu atoms\n2 atom types\n\n", p.size());
   std::fprintf(out, "%.17g %.17g xlo xhi\n%.17g %.17g ylo yhi\n%.17g %.17g zlo zhi\n\nAtoms\n\n", box.low.x(), box.high.x(), box.low.y(),
                box.high.y(), box.low.z(), box.high.z());
@@ -114,7 +115,7 @@ void write_data_file(const dem::Particles& p, const dem::Box& box, const std::fi
   for (std::size_t i = 0; i < p.size(); ++i)  // id vx vy vz wx wy wz
     std::fprintf(out, "%zu %.17g %.17g %.17g %.17g %.17g %.17g\n", i + 1, p.velocity[i].x(), p.velocity[i].y(), p.velocity[i].z(),
                  p.spin[i].x(), p.spin[i].y(), p.spin[i].z());
-  if (std::fclose(out) != 0) throw std::runtime_error("cannot write " + file.string());
+  if (std::fclose(out) != 0) throw std::invalid_argument("cannot write the LIGGGHTS deck file " + file.string());
 }
 
 // The wall fixes' geometry words: mesh fixes (written here, with their STL files) or one primitive.
@@ -174,7 +175,9 @@ std::string pair_matrix(double ball_ball, double ball_wall) {
 
 void write_liggghts_deck(const Scene& scene, const BenchmarkOptions& options, const std::filesystem::path& directory) {
   check_translatable(scene, options);
-  std::filesystem::create_directories(directory);
+  std::error_code error;
+  std::filesystem::create_directories(directory, error);
+  if (error) throw std::invalid_argument("cannot create the LIGGGHTS deck directory " + directory.string() + ": " + error.message());
   const dem::ContactSetup& c = scene.contact;
   const MeanBall mean = mean_ball(scene.particles);
   const dem::Box box = deck_box(scene);
@@ -228,7 +231,7 @@ void write_liggghts_deck(const Scene& scene, const BenchmarkOptions& options, co
   {
     std::ofstream file(partial);
     file << script.str();
-    if (!file.flush()) throw std::runtime_error("cannot write " + partial.string());
+    if (!file.flush()) throw std::invalid_argument("cannot write the LIGGGHTS deck file " + partial.string());
   }
   std::filesystem::rename(partial, input);
 }

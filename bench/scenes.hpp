@@ -83,7 +83,8 @@ struct TimedRun {
 
 // Writes the scene as a LIGGGHTS-PUBLIC 3.8 input deck into `directory`: in.talus, balls.data and
 // one STL file per mesh wall (bench/liggghts_deck.cpp says what is translated and how). Throws
-// std::invalid_argument for what the deck cannot express, naming what it supports.
+// std::invalid_argument for what the deck cannot express, naming what it supports, and for a
+// directory or file it cannot create, naming it.
 void write_liggghts_deck(const Scene& scene, const BenchmarkOptions& options, const std::filesystem::path& directory);
 
 // Builds the simulation from the scene, settles it, times the stepping.

@@ -133,7 +133,7 @@ TEST_CASE("LIGGGHTS deck: the pile's planes become primitive walls and its settl
   REQUIRE_THAT(deck, ContainsSubstring("run 40000\nrun 20000"));
 }
 
-TEST_CASE("LIGGGHTS deck: what hooke/stiffness cannot express is refused by name", "[bench][fast]") {
+TEST_CASE("LIGGGHTS deck: what hooke/stiffness cannot express and a directory it cannot make are refused by name", "[bench][fast]") {
   const test::ScratchDirectory directory("liggghts-deck");
   bench::BenchmarkOptions hertz;
   hertz.scale = 0.05;
@@ -144,6 +144,10 @@ TEST_CASE("LIGGGHTS deck: what hooke/stiffness cannot express is refused by name
   spring.scale = 0.05;
   REQUIRE_THROWS_WITH(bench::write_liggghts_deck(bench::make_pile_scene(spring, bench::RollingModel::rolling_spring), spring, directory.path()),
                       ContainsSubstring("the rolling spring"));
+  // A directory that cannot be made (under a regular file) is named.
+  const std::filesystem::path file = directory.write("a_file", "x"), below = file / "deck";
+  REQUIRE_THROWS_WITH(bench::write_liggghts_deck(bench::make_pile_scene(spring, bench::RollingModel::sag_effect), spring, below),
+                      ContainsSubstring("cannot create the LIGGGHTS deck directory " + below.string()));
 }
 
 namespace {
