@@ -326,18 +326,28 @@ class ComposedContactModel final : public ContactModel {
     walls_.reachable_listed = true;
   }
 
-  // The buffers of threads 1.. are all zero between steps (the reduction in
-  // compute_ball_ball clears what it has summed), so they are only resized.
+  // The buffers of threads 1.. are all zero between steps (the sum in
+  // ball_wall_in_blocks clears what it adds), so they are only resized; their
+  // written-unit flags are cleared for this step's marks.
   void prepare_thread_buffers(std::size_t n, int threads) {
     if (force_buffers_.size() < static_cast<std::size_t>(threads)) {
       force_buffers_.resize(static_cast<std::size_t>(threads));
       torque_buffers_.resize(static_cast<std::size_t>(threads));
+      written_units_.resize(static_cast<std::size_t>(threads));
     }
-    for (int t = 1; t < threads; ++t) {
-      if (force_buffers_[static_cast<std::size_t>(t)].size() != n) force_buffers_[static_cast<std::size_t>(t)].assign(n, Vector3::Zero());
-      if (torque_buffers_[static_cast<std::size_t>(t)].size() != n) torque_buffers_[static_cast<std::size_t>(t)].assign(n, Vector3::Zero());
+    for (auto t = static_cast<std::size_t>(0); t < static_cast<std::size_t>(threads); ++t) {
+      std::vector<std::uint8_t>& written = written_units_[t];
+      if (written.size() != buffer_units(n)) written.assign(buffer_units(n), 0);
+      else if (t > 0) std::fill(written.begin(), written.end(), std::uint8_t{0});
+      if (t == 0) continue;  // thread 0 adds into the particles' own columns (its marks are never read)
+      if (force_buffers_[t].size() != n) force_buffers_[t].assign(n, Vector3::Zero());
+      if (torque_buffers_[t].size() != n) torque_buffers_[t].assign(n, Vector3::Zero());
     }
   }
+  // The buffers are marked written by units of 64 balls (ball i in unit i / 64), so that the sum
+  // in ball_wall_in_blocks skips the units no contact of that thread wrote (the buffers' zeros).
+  static constexpr std::size_t buffer_unit_balls = 64;
+  static std::size_t buffer_units(std::size_t n) { return (n + buffer_unit_balls - 1) / buffer_unit_balls; }
 
   // The exclusion's entry of each listed pair (-1: none), after a rebuild or a change of the entries.
   void map_exclusions() {
@@ -352,7 +362,8 @@ class ComposedContactModel final : public ContactModel {
                                   const std::int32_t* __restrict second, std::int32_t* __restrict listed, double& released);
   void evaluate_touching_pairs(const std::int32_t* __restrict listed, std::size_t count, const Particles& p,
                                const std::int32_t* __restrict first, const std::int32_t* __restrict second, Vector3* __restrict force,
-                               Vector3* __restrict torque, double dt, bool measure_energy, DissipationTally& local, double& elastic);
+                               Vector3* __restrict torque, std::uint8_t* __restrict written, double dt, bool measure_energy,
+                               DissipationTally& local, double& elastic);
   void compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                          bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t active_balls);
   struct WallScratch {  // per thread
@@ -403,6 +414,7 @@ class ComposedContactModel final : public ContactModel {
   std::vector<History> permuted_wall_history_;
   std::vector<std::uint8_t> kept_flags_;        // on_permute's: 1 for the balls kept
   std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;
+  std::vector<std::vector<std::uint8_t>> written_units_;  // per thread: 1 where its buffers hold a contact's force this step
   std::vector<std::int32_t> touching_list_;   // compute_ball_ball's touching pairs, per thread segment; kept: no allocation once grown
   std::vector<std::size_t> touching_counts_;  // touching pairs in each thread's segment
   int buffered_threads_ = 1;  // threads whose ball-ball buffers compute_ball_wall still has to add

@@ -68,8 +68,9 @@ template <class Law>
 [[gnu::flatten]] void ComposedContactModel<Law>::evaluate_touching_pairs(const std::int32_t* __restrict listed, std::size_t count,
                                                                          const Particles& p, const std::int32_t* __restrict first,
                                                                          const std::int32_t* __restrict second, Vector3* __restrict force,
-                                                                         Vector3* __restrict torque, double dt, bool measure_energy,
-                                                                         DissipationTally& local, double& elastic) {
+                                                                         Vector3* __restrict torque, std::uint8_t* __restrict written,
+                                                                         double dt, bool measure_energy, DissipationTally& local,
+                                                                         double& elastic) {
   const Vector3* __restrict position = p.position.data();
   const Vector3* __restrict velocity = p.velocity.data();
   const Vector3* __restrict spin = p.spin.data();
@@ -101,6 +102,8 @@ template <class Law>
     force[c.j] -= out.force;
     torque[c.i] += c.lever_i.cross(out.force) + out.moment;
     torque[c.j] -= c.lever_j.cross(out.force) + out.moment;
+    written[c.i / buffer_unit_balls] = 1;
+    written[c.j / buffer_unit_balls] = 1;
   };
   double elastic_sum = 0.0;
   // Two contacts at a time: their evaluations are independent (the law reads no force), so the
@@ -195,7 +198,8 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
       const std::size_t from = std::max(share_begin, numbered), to = std::min(share_end, numbered + count);
       if (from < to) {
         const std::int32_t* listed = touching_list_.data() + detail::equal_block(pair_count, s, team).first + (from - numbered);
-        evaluate_touching_pairs(listed, to - from, p, first, second, force, torque, dt, measure_energy, local, elastic);
+        evaluate_touching_pairs(listed, to - from, p, first, second, force, torque, written_units_[thread].data(), dt, measure_energy,
+                                local, elastic);
         contacts += to - from;
       }
       numbered += count;
@@ -357,7 +361,10 @@ void ComposedContactModel<Law>::ball_wall_of_reachable(Particles& p, const Neigh
 // buffers of the chunk summed in a loop of their own (short and branch-free), then the wall
 // contacts of the chunk's balls that can reach a wall, while the chunk's forces are in the L1
 // cache. (Looking at every ball for wall slots, as this loop first did, cost 3 % of the slope
-// benchmark's time on two threads: bench/RESULTS.md, issue 8, session 14.)
+// benchmark's time on two threads: bench/RESULTS.md, issue 8, session 14.) A buffer's units of 64
+// balls that no contact of its thread wrote are skipped: in a loose flow most of them (summing
+// them all streamed four columns of every ball through the memory each step, 10 % of the
+// 200,000-ball block's time: bench/RESULTS.md, issue 8, session 16).
 template <class Law>
 void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                                                     double dt, bool measure_energy, const std::uint8_t* asleep, int threads,
@@ -391,13 +398,18 @@ void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const Neighbou
     for (std::size_t chunk = block_begin; chunk < block_end; chunk += chunk_balls) {
       const std::size_t chunk_end = std::min(chunk + chunk_balls, block_end);
       for (std::size_t t = 1; t < buffered; ++t) {  // ball-ball forces of the other threads, in thread order
-        for (std::size_t i = chunk; i < chunk_end; ++i) {
-          Vector3& f = force_buffers_[t][i];
-          Vector3& m = torque_buffers_[t][i];
-          p.force[i] += f;
-          p.torque[i] += m;
-          f.setZero();
-          m.setZero();
+        const std::uint8_t* written = written_units_[t].data();
+        for (std::size_t unit = chunk / buffer_unit_balls; unit * buffer_unit_balls < chunk_end; ++unit) {
+          if (!written[unit]) continue;  // all zero: adding it would change nothing
+          const std::size_t from = std::max(chunk, unit * buffer_unit_balls), to = std::min(chunk_end, (unit + 1) * buffer_unit_balls);
+          for (std::size_t i = from; i < to; ++i) {
+            Vector3& f = force_buffers_[t][i];
+            Vector3& m = torque_buffers_[t][i];
+            p.force[i] += f;
+            p.torque[i] += m;
+            f.setZero();
+            m.setZero();
+          }
         }
       }
       for (; next < reachable_count && static_cast<std::size_t>(reachable[next]) < chunk_end; ++next) {
