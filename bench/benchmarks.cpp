@@ -26,8 +26,8 @@ std::string disabled_list(const BenchmarkOptions& options) {
 void print_run(const TimedRun& run) {
   std::printf("balls: %zu at start, %zu at end of the timed steps\n", run.balls_at_start, run.balls_at_end);
   std::printf("set-up: %.2f s, settling: %.2f s (untimed)\n", run.setup_seconds, run.settle_seconds);
-  std::printf("timed: %ld steps in %.3f s, %llu neighbour rebuilds\n", run.steps, run.seconds,
-              static_cast<unsigned long long>(run.rebuilds));
+  std::printf("timed: %ld steps in %.3f s, %llu neighbour rebuilds, %llu second half-kicks fused into the next step's first\n", run.steps,
+              run.seconds, static_cast<unsigned long long>(run.rebuilds), static_cast<unsigned long long>(run.fused_half_kicks));
   std::printf("per step, mean: %.0f ball-ball contacts of %.0f listed pairs, %.0f ball-wall contacts\n", run.mean_ball_ball_contacts,
               run.mean_pairs, run.mean_ball_wall_contacts);
   std::printf("end state: kinetic energy %.6g J, position checksum %.17g m\n", run.kinetic_energy, run.position_checksum);
@@ -53,7 +53,8 @@ int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const B
     return 0;
   }
   std::printf("%s\n", scene.description.c_str());
-  std::printf("threads: %d, skin: %g m, spatial sort every %u rebuilds (0: never), effects off: %s, contact law: %s%s%s%s\n", options.threads, scene.settings.skin, scene.settings.sort_interval,
+  std::printf("threads: %d, skin: %g m, spatial sort every %u rebuilds (0: never), stepping: %s, effects off: %s, contact law: %s%s%s%s\n",
+              options.threads, scene.settings.skin, scene.settings.sort_interval, options.step_by_step ? "step by step" : "run_steps",
               disabled_list(options).c_str(),
               scene.contact.normal_law.c_str(), scene.contact.tangential_law == "none" ? "" : ("+" + scene.contact.tangential_law).c_str(),
               scene.contact.viscous_damping ? (options.zero_damping_ratios ? "+viscous_damping (ratios 0)" : "+viscous_damping") : "",
@@ -73,8 +74,8 @@ int run_sweep(const BenchmarkOptions& given) {
     throw std::invalid_argument("--liggghts-deck writes one scene; for a size of the sweep use: slope --scale S --steps 10000 --liggghts-deck DIR");
   if (options.steps <= 0) options.steps = 10000;
   const double largest = given.scale > 1.0 ? given.scale : 20.0;
-  std::printf("slope size sweep: %ld steps per size, threads %d, spatial sort every %ld rebuilds (-1: the scene's own, never), effects off: %s\n", options.steps, options.threads, options.sort_interval,
-              disabled_list(options).c_str());
+  std::printf("slope size sweep: %ld steps per size, threads %d, spatial sort every %ld rebuilds (-1: the scene's own, never), stepping: %s, effects off: %s\n",
+              options.steps, options.threads, options.sort_interval, options.step_by_step ? "step by step" : "run_steps", disabled_list(options).c_str());
   std::printf("%10s %10s %12s %14s %16s %12s\n", "scale", "balls", "seconds", "ns/ball-step", "particle-steps/s", "contacts/ball");
   std::fflush(stdout);
   double lowest_cost = 0, highest_cost = 0, particle_steps = 0, seconds = 0;

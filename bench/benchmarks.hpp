@@ -17,6 +17,7 @@ struct BenchmarkOptions {
   long sort_interval = -1;                    // rebuilds between spatial sorts (0: never); -1: the benchmark's own
   bool zero_damping_ratios = false;           // viscous damping on with both ratios 0: the dashpot's arithmetic at undamped dynamics
   std::string contact_law = "linear";         // "linear" (linear spring, Coulomb spring) or "hertz" (Hertz, Mindlin): see bench_laws
+  bool step_by_step = false;                  // time step() by step() (as the pipeline's run loop) instead of run_steps
   std::string liggghts_deck;                  // not empty: write the scene as a LIGGGHTS input deck into this directory, run nothing
 };
 

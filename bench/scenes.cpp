@@ -99,17 +99,22 @@ TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   run.balls_at_start = simulation.particles().size();
   run.steps = scene.timed_steps;
   const std::uint64_t rebuilds_before = simulation.neighbour_search().rebuild_count();
-  double particle_steps = 0, ball_ball = 0, ball_wall = 0, pairs = 0;
+  const dem::Simulation::StepTotals before = simulation.step_totals();
   const auto start = Clock::now();
-  for (long s = 0; s < scene.timed_steps; ++s) {
-    simulation.step(false);
-    particle_steps += static_cast<double>(simulation.particles().size());
-    ball_ball += static_cast<double>(simulation.last_step_tally().ball_ball_contacts);
-    ball_wall += static_cast<double>(simulation.last_step_tally().ball_wall_contacts);
-    pairs += static_cast<double>(simulation.neighbour_search().pair_count());
-  }
+  // As the engine's callers run many steps (run_steps, which fuses each step's second half-kick
+  // into the next step's first half-step where it can), or one step() at a time, as the
+  // pipeline's run loop does (it reads the state after every step).
+  if (options.step_by_step)
+    for (long s = 0; s < scene.timed_steps; ++s) simulation.step(false);
+  else
+    simulation.run_steps(static_cast<std::uint64_t>(scene.timed_steps));
   run.seconds = seconds_since(start);
-  run.particle_steps = particle_steps;
+  const dem::Simulation::StepTotals& after = simulation.step_totals();
+  run.particle_steps = after.particle_steps - before.particle_steps;
+  run.fused_half_kicks = after.fused_half_kicks - before.fused_half_kicks;
+  const double ball_ball = after.ball_ball_contacts - before.ball_ball_contacts;
+  const double ball_wall = after.ball_wall_contacts - before.ball_wall_contacts;
+  const double pairs = after.listed_pairs - before.listed_pairs;
   run.balls_at_end = simulation.particles().size();
   for (std::size_t i = 0; i < simulation.particles().size(); ++i) {
     run.position_checksum += simulation.particles().position[i].sum();

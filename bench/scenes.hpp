@@ -73,6 +73,7 @@ struct TimedRun {
   double setup_seconds = 0, settle_seconds = 0, seconds = 0;
   double particle_steps = 0;             // sum over timed steps of the balls present
   std::uint64_t rebuilds = 0;            // during the timed steps
+  std::uint64_t fused_half_kicks = 0;    // timed steps whose second half-kick was done in the next step's first half-step
   double mean_ball_ball_contacts = 0, mean_ball_wall_contacts = 0;  // per step, timed steps
   double mean_pairs = 0;                 // ball-ball pairs in the neighbour lists, per step
   double position_checksum = 0;          // sum of all coordinates at the end: equal runs give equal sums

@@ -120,6 +120,10 @@ class RollingResistanceBySag final : public Effect {
     }
     dissipated_ += dissipated;
   }
+  const std::vector<std::int32_t>* after_integration_balls(const ContactModel& contacts) const override {
+    const WallContactTable& table = contacts.wall_contacts();
+    return table.reachable_listed ? &table.reachable : nullptr;
+  }
   // The column follows its balls; after a restore (or in a new run) it is computed from the radii.
   void on_permute(const std::vector<std::int32_t>& kept) override {
     if (spin_loss_per_force_.empty()) return;

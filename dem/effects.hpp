@@ -54,6 +54,11 @@ class Effect {
   virtual std::optional<Vector3> uniform_acceleration() const { return std::nullopt; }
   virtual void modify_forces(Particles&, const ActiveBalls&, double /*dt*/) {}
   virtual void after_integration(Particles&, const ContactModel&, const ActiveBalls&, double /*dt*/) {}
+  // The balls after_integration reads and changes, ascending, when it works on a list of them and
+  // on nothing else of the others (rolling resistance: the balls that can reach a wall); nullptr:
+  // any ball. With a list, run_steps can leave the other balls' second half-kick to the next step.
+  // The list stays valid until the next force computation.
+  virtual const std::vector<std::int32_t>* after_integration_balls(const ContactModel&) const { return nullptr; }
   // At the end of the step (time in s): ids appended to `removals` are removed
   // at once, recorded as RemovedBall with removal_reason().
   virtual void after_step(const Particles&, double /*time*/, std::vector<std::int64_t>& /*removals*/) {}

@@ -1,7 +1,10 @@
 // The time step of the engine (velocity Verlet, as LIGGGHTS' nve/sphere):
 //   v += dt/2 F/m, omega += dt/2 T/I, x += dt v;  forces at the new positions;
 //   v += dt/2 F/m, omega += dt/2 T/I;  whole-step effects after integration.
-// With constant force this reproduces the free-fall parabola exactly.
+// With constant force this reproduces the free-fall parabola exactly. The two
+// half-steps are in dem/integration.cpp; run_steps lets the next step's first
+// half-step do this step's second half-kick where nothing reads the velocities
+// between them (bit for bit the same: defer_second_half_kick below).
 #include "dem/simulation.hpp"
 
 #include "dem/parallel.hpp"
@@ -110,260 +113,28 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   for (Effect* effect : force_modifier_effects_) effect->modify_forces(particles_, balls, dt);
 }
 
-// The two half-steps work on the columns as plain arrays of doubles (three
-// per ball), in helpers whose __restrict parameters let the compiler keep the
-// pointers in registers (an OpenMP region alone loses that); the arithmetic
-// is that of the Eigen expressions v += (dt/2 / m) F, in the same order, so
-// results are bit for bit the same. The first half-step also does the
-// neighbour lists' displacement test and resets force (to the uniform body
-// forces m a, gravity's) and torque for the next force computation (one
-// pass, not four). Each thread takes one
-// contiguous block of balls; the flags and the finiteness sum do not depend
-// on the order they are combined in.
-namespace {
-static_assert(sizeof(Vector3) == 3 * sizeof(double), "Vector3 columns are read as plain arrays of doubles");
-double* components(std::vector<Vector3>& column) { return column.empty() ? nullptr : column.front().data(); }
-const double* components(const std::vector<Vector3>& column) { return column.empty() ? nullptr : column.front().data(); }
+void Simulation::step(bool measure_energy) { advance(measure_energy, false); }
 
-// What a thread's block of balls tells after a half-step: the box around
-// its positions (for the domain test), the largest squared displacement
-// since the neighbour lists were built, and sums of the new coordinates and
-// velocities, finite exactly when every term is (short of overflow beyond
-// 1e308). Running minima, maxima and sums, not per-ball branches, keep the
-// loops short.
-struct HalfStepFlags {
-  double low[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, high[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  double largest_displacement_squared = 0.0;
-  double sum[3] = {0.0, 0.0, 0.0};
-  bool finite() const { return std::isfinite(sum[0] + sum[1] + sum[2]); }
-  void merge(const HalfStepFlags& other) {  // the flags of both ranges (the sums finite exactly when both are)
-    for (int c = 0; c < 3; ++c) {
-      low[c] = std::min(low[c], other.low[c]);
-      high[c] = std::max(high[c], other.high[c]);
-      sum[c] += other.sum[c];
-    }
-    largest_displacement_squared = std::max(largest_displacement_squared, other.largest_displacement_squared);
-  }
-};
-
-// Balls a chunk of the first half-step has when several threads share it (claim_for_writing):
-// 128 balls' five written columns are 15 kB, 240 cache lines, well inside the 48 kB L1 cache.
-constexpr std::size_t claimed_chunk_balls = 128;
-// The largest block of balls whose lines are claimed: 25,000 balls a thread (the 50,000-ball slope)
-// gained 2 % from the claims, 100,000 (the 200,000-ball block, whose columns no cache holds) lost
-// 7 % (bench/RESULTS.md, issue 8, session 14).
-constexpr std::size_t claimed_block_limit_balls = 32768;
-
-// This thread's block of the n balls (or listed balls): the partition the loops over balls share.
-std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
-  return ball_block(n, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
-}
-
-// Listed: the balls are listed[begin, end) (the awake ones, when balls
-// sleep), and force and torque are left for compute_forces to clear (the
-// sleepers' too); otherwise the balls begin..end-1.
-// Accelerated: force is reset to m a (the uniform body forces, as gravity's) instead of zero.
-// Bounds: the box around the positions is found (the domain test; without it the box stays empty).
-template <bool Displacement, bool Listed, bool Accelerated, bool Bounds>
-HalfStepFlags kick_drift_clear(std::size_t begin, std::size_t end, double half, double dt, double* __restrict x,
-                               double* __restrict v, double* __restrict w, double* __restrict f, double* __restrict t,
-                               const double* __restrict inverse_mass, const double* __restrict inverse_inertia,
-                               const double* __restrict x0, const std::int32_t* __restrict listed = nullptr,
-                               const double* __restrict mass = nullptr, const double* __restrict acceleration = nullptr) {
-  HalfStepFlags flags;
-  for (std::size_t m = begin; m < end; ++m) {
-    const std::size_t i = Listed ? static_cast<std::size_t>(listed[m]) : m;
-    const double a = half * inverse_mass[i], b = half * inverse_inertia[i];
-    const std::size_t o = 3 * i;
-    double displacement_squared = 0.0;
-    for (std::size_t c = 0; c < 3; ++c) {
-      const double velocity = v[o + c] + a * f[o + c];
-      const double spin = w[o + c] + b * t[o + c];
-      const double position = x[o + c] + dt * velocity;
-      v[o + c] = velocity;
-      w[o + c] = spin;
-      x[o + c] = position;
-      if constexpr (!Listed) {
-        f[o + c] = Accelerated ? mass[i] * acceleration[c] : 0.0;
-        t[o + c] = 0.0;
-      }
-      if constexpr (Bounds) {
-        flags.low[c] = std::min(flags.low[c], position);
-        flags.high[c] = std::max(flags.high[c], position);
-      }
-      flags.sum[c] += position + spin;
-      if constexpr (Displacement) displacement_squared += (position - x0[o + c]) * (position - x0[o + c]);
-    }
-    if constexpr (Displacement) flags.largest_displacement_squared = std::max(flags.largest_displacement_squared, displacement_squared);
-  }
-  return flags;
-}
-
-// Claims for writing the cache lines of column[begin, end) (doubles), by storing back the value of
-// the first double of each line, before the first half-step's kernel writes them, when several
-// threads share the step. Measured on the two-thread slope benchmark, claimed for a whole block at
-// once: the kernel then took 0.87 and 0.92 s of the two threads' time instead of 1.24 and 1.96 s,
-// and the claims 0.21 and 0.29 s (bench/RESULTS.md, issue 8, session 14); on one thread the
-// kernel is no faster after them. The likely reason, not established: these are stores to
-// distinct lines, many of them waiting for their lines at once, where the kernel's own stores (15
-// doubles a ball, in five columns) wait on few lines at a time. A software prefetch for writing
-// in the kernel did not help. The stored values are unchanged, and so are the results
-// (tests/dem/test_verification_free_fall.cpp).
-void claim_for_writing(double* column, std::size_t begin, std::size_t end) {
-  constexpr std::size_t line = 64;  // bytes
-  const auto address = reinterpret_cast<std::uintptr_t>(column + begin);
-  const std::size_t first = begin + (line - address % line) % line / sizeof(double);  // the first double that begins a line
-  for (std::size_t k = first; k < end; k += line / sizeof(double)) {
-    volatile double* cell = column + k;
-    *cell = *cell;
-  }
-}
-
-// Calls body(std::bool_constant<value>{}): a run-time flag made a template argument.
-template <class Body>
-auto with_flag(bool value, Body body) {
-  return value ? body(std::true_type{}) : body(std::false_type{});
-}
-
-template <bool Listed = false>
-double kick(std::size_t begin, std::size_t end, double half, double* __restrict v, double* __restrict w,
-            const double* __restrict f, const double* __restrict t, const double* __restrict inverse_mass,
-            const double* __restrict inverse_inertia, const std::int32_t* __restrict listed = nullptr) {
-  double sum[3] = {0.0, 0.0, 0.0};  // finite exactly when every velocity and spin is (positions: first half-step)
-  for (std::size_t m = begin; m < end; ++m) {
-    const std::size_t i = Listed ? static_cast<std::size_t>(listed[m]) : m;
-    const double a = half * inverse_mass[i], b = half * inverse_inertia[i];
-    const std::size_t o = 3 * i;
-    for (std::size_t c = 0; c < 3; ++c) {
-      const double velocity = v[o + c] + a * f[o + c];
-      const double spin = w[o + c] + b * t[o + c];
-      v[o + c] = velocity;
-      w[o + c] = spin;
-      sum[c] += velocity + spin;
-    }
-  }
-  return sum[0] + sum[1] + sum[2];
-}
-}  // namespace
-
-bool Simulation::first_half_step() {
-  const std::size_t n = particles_.size();
-  const double half = 0.5 * dt_, dt = dt_;
-  const Box* domain = settings_.domain ? &*settings_.domain : nullptr;
-  const std::vector<Vector3>& reference = search_.reference_positions();
-  const bool check_moved = reference.size() == n;
-  const double limit_squared = 0.25 * search_.skin() * search_.skin();
-  double* x = components(particles_.position);
-  double* v = components(particles_.velocity);
-  double* w = components(particles_.spin);
-  double* f = components(particles_.force);
-  double* t = components(particles_.torque);
-  const double* x0 = check_moved ? components(reference) : nullptr;
-  const double* inverse_mass = particles_.inverse_mass.data();
-  const double* inverse_inertia = particles_.inverse_inertia.data();
-  const bool accelerated = accelerated_;
-  const double* mass = particles_.mass.data();
-  const double* acceleration = uniform_acceleration_.data();
-  double low[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, high[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  double largest = 0.0;
-  bool finite = true;
-  const std::int32_t* listed = sleep_ ? sleep_->awake().data() : nullptr;
-  const std::size_t count = sleep_ ? sleep_->awake().size() : n;
-  // The domain test, only when a ball can have left the domain without moving half the skin
-  // (otherwise this step rebuilds the lists, which removes it): most steps skip the box.
-  const bool bounds = domain != nullptr && (domain_near_ || !check_moved);
-#pragma omp parallel num_threads(thread_count_for(count))
-  {
-    const std::pair<std::size_t, std::size_t> block = thread_block(count);
-    // With several threads, the block goes by chunks, each chunk's lines claimed just before the
-    // kernel writes them (while they stay in the L1 cache: claimed for the whole block at once,
-    // the 200,000-ball block's columns were fetched twice). Listed (awake) balls lie scattered.
-    const bool claiming = !listed && omp_get_num_threads() > 1 && block.second - block.first <= claimed_block_limit_balls;
-    const std::size_t chunk = claiming ? claimed_chunk_balls : std::max<std::size_t>(block.second - block.first, 1);
-    HalfStepFlags flags;
-    for (std::size_t begin = block.first; begin < block.second; begin += chunk) {
-      const std::size_t end = std::min(block.second, begin + chunk);
-      if (claiming)
-        for (double* column : {x, v, w, f, t}) claim_for_writing(column, 3 * begin, 3 * end);
-      flags.merge(with_flag(check_moved, [&](auto displacement) {
-        return with_flag(bounds, [&](auto bounded) {
-          if (listed) return kick_drift_clear<displacement, true, false, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
-          return with_flag(accelerated, [&](auto with_acceleration) {
-            return kick_drift_clear<displacement, false, with_acceleration, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass,
-                                                                                    inverse_inertia, x0, nullptr, mass, acceleration);
-          });
-        });
-      }));
-    }
-#pragma omp critical(talus_half_step)
-    {
-      for (int c = 0; c < 3; ++c) {
-        low[c] = std::min(low[c], flags.low[c]);
-        high[c] = std::max(high[c], flags.high[c]);
-      }
-      largest = std::max(largest, flags.largest_displacement_squared);
-      finite = finite && flags.finite();
-    }
-  }
-  // Before the removal of balls outside the domain (a NaN position is outside every box) and
-  // before the contacts pass it to the neighbours: the ball named is the one that went wrong.
-  if (!finite) report_non_finite();
-  forces_cleared_ = listed == nullptr;
-  if (bounds && count > 0)
-    for (int c = 0; c < 3; ++c)
-      if (!(low[c] >= domain->low[c] && high[c] <= domain->high[c])) rebuild_requested_ = true;
-  const bool moved = largest > limit_squared;
-  return moved || !check_moved;
-}
-
-void Simulation::second_half_step() {
-  const std::size_t n = particles_.size();
-  const double half = 0.5 * dt_;
-  double* v = components(particles_.velocity);
-  double* w = components(particles_.spin);
-  const double* f = components(particles_.force);
-  const double* t = components(particles_.torque);
-  const double* inverse_mass = particles_.inverse_mass.data();
-  const double* inverse_inertia = particles_.inverse_inertia.data();
-  bool finite = true;
-  const std::int32_t* listed = sleep_ ? sleep_->awake().data() : nullptr;
-  const std::size_t count = sleep_ ? sleep_->awake().size() : n;
-#pragma omp parallel reduction(&& : finite) num_threads(thread_count_for(count))
-  {
-    const auto [begin, end] = thread_block(count);
-    finite = std::isfinite(listed ? kick<true>(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia, listed)
-                                  : kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
-  }
-  if (!finite) report_non_finite();
-}
-
-void Simulation::report_non_finite() const {
-  for (std::size_t i = 0; i < particles_.size(); ++i) {
-    if (particles_.velocity[i].allFinite() && particles_.spin[i].allFinite() && particles_.position[i].allFinite() &&
-        particles_.force[i].allFinite())
-      continue;
-    std::ostringstream message;
-    message << "non-finite state of ball " << particles_.id[i] << " at position (" << particles_.position[i].x() << ", "
-            << particles_.position[i].y() << ", " << particles_.position[i].z() << ") m, velocity ("
-            << particles_.velocity[i].x() << ", " << particles_.velocity[i].y() << ", " << particles_.velocity[i].z()
-            << ") m/s, at t = " << time_ << " s (step " << steps_ << "); the run is stopped";
-    throw NumericalError(message.str());
-  }
-  throw NumericalError("non-finite state at t = " + std::to_string(time_) + " s");
-}
-
-void Simulation::step(bool measure_energy) {
+void Simulation::advance(bool measure_energy, bool next_step_follows) {
   const bool moved = first_half_step();
   time_ += dt_;
   remove_walls_due();
   if (rebuild_requested_ || !pending_removals_.empty() || moved) rebuild();
   compute_forces(dt_, measure_energy);
-  second_half_step();
-  if (!after_integration_effects_.empty()) {
-    const ActiveBalls balls = active_balls();
-    for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
+  if (next_step_follows && defer_second_half_kick()) {
+    ++totals_.fused_half_kicks;
+  } else {
+    second_half_step();
+    if (!after_integration_effects_.empty()) {
+      const ActiveBalls balls = active_balls();
+      for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
+    }
   }
   ++steps_;
+  totals_.particle_steps += static_cast<double>(particles_.size());
+  totals_.ball_ball_contacts += static_cast<double>(tally_.ball_ball_contacts);
+  totals_.ball_wall_contacts += static_cast<double>(tally_.ball_wall_contacts);
+  totals_.listed_pairs += static_cast<double>(search_.pair_count());
   if (sleep_ && sleep_->update(particles_, search_, contacts_->pair_touching(), ball_links(), dt_, steps_)) repartition_pairs();
   if (!after_step_effects_.empty()) run_after_step_effects();
 }
@@ -381,7 +152,29 @@ void Simulation::run_after_step_effects() {
 }
 
 void Simulation::run_steps(std::uint64_t steps) {
-  for (std::uint64_t s = 0; s < steps; ++s) step(false);
+  for (std::uint64_t s = 0; s < steps; ++s) advance(false, s + 1 < steps);
+}
+
+// Leaves this step's second half-kick to the next step's first half-step when nothing reads the
+// velocities before it: no sleeping (its update reads the speeds), no after-step effect, and
+// after-integration effects only that work on one list of balls (those balls are kicked now and
+// the effects run on them, as in step()). Returns false, changing nothing, otherwise.
+bool Simulation::defer_second_half_kick() {
+  if (sleep_ || !after_step_effects_.empty()) return false;
+  const std::vector<std::int32_t>* listed = nullptr;
+  for (Effect* effect : after_integration_effects_) {
+    const std::vector<std::int32_t>* balls = effect->after_integration_balls(*contacts_);
+    if (balls == nullptr || (listed != nullptr && balls != listed)) return false;
+    listed = balls;
+  }
+  if (listed) {
+    kick_listed(*listed);
+    const ActiveBalls balls = active_balls();
+    for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
+  }
+  kicked_ = listed;
+  kick_pending_ = true;
+  return true;
 }
 
 void Simulation::remove_walls_due() {

@@ -69,6 +69,10 @@ class Simulation {
 
   // One step; with measure_energy the springs' stored energy is tallied too.
   void step(bool measure_energy = false);
+  // `steps` steps, the same as as many calls of step() bit for bit, but where nothing reads the
+  // velocities between two of them (no sleeping balls, no after-step effect, after-integration
+  // effects only that work on a list of balls) each step's second half-kick is done inside the
+  // next step's first half-step: one pass over the balls' columns instead of two.
   void run_steps(std::uint64_t steps);
 
   double time() const { return time_; }
@@ -86,6 +90,12 @@ class Simulation {
   const NeighbourSearch& neighbour_search() const { return search_; }
   std::vector<int> contact_counts() const { return contacts_->contact_counts(particles_, search_); }
   const ContactStepTally& last_step_tally() const { return tally_; }
+  // Sums over all the steps run (for benchmarks: the mean contacts of a run_steps call).
+  struct StepTotals {
+    double particle_steps = 0, ball_ball_contacts = 0, ball_wall_contacts = 0, listed_pairs = 0;
+    std::uint64_t fused_half_kicks = 0;  // steps whose second half-kick run_steps left to the next step's first half-step
+  };
+  const StepTotals& step_totals() const { return totals_; }
   // Wall contacts left out over the run because a ball touched more patches than it has slots for.
   std::uint64_t dropped_wall_contacts() const { return dropped_wall_contacts_; }
   // The sleeping-ball controller, or nullptr when the scene does not ask for sleeping.
@@ -108,8 +118,11 @@ class Simulation {
 
  private:
   void compute_forces(double dt, bool measure_energy);
+  void advance(bool measure_energy, bool next_step_follows);  // one step; the second argument: run_steps' next step comes at once
   bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
   void second_half_step();
+  bool defer_second_half_kick();  // true when the step's second half-kick is left to the next first half-step
+  void kick_listed(const std::vector<std::int32_t>& balls);  // the second half-kick of those balls alone
   void rebuild();
   void repartition_pairs();  // after sleep or wake events (sleeping only)
   std::span<const BallLinks> ball_links();  // the effects' links (bonds), gathered for the sleep control
@@ -151,6 +164,11 @@ class Simulation {
   std::vector<RemovedBall> removed_;
   double removed_energy_ = 0;
   ContactStepTally tally_;
+  StepTotals totals_;
+  // The last step's second half-kick is still to be done, by the next first half-step, for every
+  // ball except kicked_'s (an after-integration effect's list, kicked at once; nullptr: none).
+  bool kick_pending_ = false;
+  const std::vector<std::int32_t>* kicked_ = nullptr;
   DissipationTally contact_dissipation_;
   double last_elastic_ = 0;
   std::uint64_t dropped_wall_contacts_ = 0;

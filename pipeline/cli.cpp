@@ -196,6 +196,9 @@ void define_commands(CLI::App& app, Arguments& arguments) {
                             "Contact laws: linear (spring, Coulomb spring) or hertz (Hertz, Mindlin; E chosen for the linear laws' stiffness at impact)")
       ->check(CLI::IsMember(talus::bench::bench_laws))
       ->capture_default_str();
+  bench_command->add_flag("--step-by-step", options.step_by_step,
+                          "Time the steps one step() at a time, as a pipeline run steps (default: run_steps, which fuses each second "
+                          "half-kick into the next step's first half-step where nothing reads the velocities between them)");
   bench_command->add_option("--liggghts-deck", options.liggghts_deck,
                             "Write the scene as a LIGGGHTS-PUBLIC 3.8 input deck into this directory and run nothing (slope, pile; bench/liggghts_side_by_side.sh)");
   auto& study = arguments.accuracy;
