@@ -335,11 +335,10 @@ class ComposedContactModel final : public ContactModel {
       torque_buffers_.resize(static_cast<std::size_t>(threads));
       written_units_.resize(static_cast<std::size_t>(threads));
     }
-    for (auto t = static_cast<std::size_t>(0); t < static_cast<std::size_t>(threads); ++t) {
+    for (auto t = static_cast<std::size_t>(1); t < static_cast<std::size_t>(threads); ++t) {  // thread 0 adds into the particles' columns
       std::vector<std::uint8_t>& written = written_units_[t];
       if (written.size() != buffer_units(n)) written.assign(buffer_units(n), 0);
-      else if (t > 0) std::fill(written.begin(), written.end(), std::uint8_t{0});
-      if (t == 0) continue;  // thread 0 adds into the particles' own columns (its marks are never read)
+      else std::fill(written.begin(), written.end(), std::uint8_t{0});
       if (force_buffers_[t].size() != n) force_buffers_[t].assign(n, Vector3::Zero());
       if (torque_buffers_[t].size() != n) torque_buffers_[t].assign(n, Vector3::Zero());
     }
@@ -414,7 +413,7 @@ class ComposedContactModel final : public ContactModel {
   std::vector<History> permuted_wall_history_;
   std::vector<std::uint8_t> kept_flags_;        // on_permute's: 1 for the balls kept
   std::vector<std::vector<Vector3>> force_buffers_, torque_buffers_;
-  std::vector<std::vector<std::uint8_t>> written_units_;  // per thread: 1 where its buffers hold a contact's force this step
+  std::vector<std::vector<std::uint8_t>> written_units_;  // per thread 1..: 1 where its buffers hold a contact's force this step
   std::vector<std::int32_t> touching_list_;   // compute_ball_ball's touching pairs, per thread segment; kept: no allocation once grown
   std::vector<std::size_t> touching_counts_;  // touching pairs in each thread's segment
   int buffered_threads_ = 1;  // threads whose ball-ball buffers compute_ball_wall still has to add

@@ -102,8 +102,10 @@ template <class Law>
     force[c.j] -= out.force;
     torque[c.i] += c.lever_i.cross(out.force) + out.moment;
     torque[c.j] -= c.lever_j.cross(out.force) + out.moment;
-    written[c.i / buffer_unit_balls] = 1;
-    written[c.j / buffer_unit_balls] = 1;
+    if (written != nullptr) {  // a buffer's (thread 0 adds into the particles' columns)
+      written[c.i / buffer_unit_balls] = 1;
+      written[c.j / buffer_unit_balls] = 1;
+    }
   };
   double elastic_sum = 0.0;
   // Two contacts at a time: their evaluations are independent (the law reads no force), so the
@@ -198,8 +200,8 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
       const std::size_t from = std::max(share_begin, numbered), to = std::min(share_end, numbered + count);
       if (from < to) {
         const std::int32_t* listed = touching_list_.data() + detail::equal_block(pair_count, s, team).first + (from - numbered);
-        evaluate_touching_pairs(listed, to - from, p, first, second, force, torque, written_units_[thread].data(), dt, measure_energy,
-                                local, elastic);
+        evaluate_touching_pairs(listed, to - from, p, first, second, force, torque, thread == 0 ? nullptr : written_units_[thread].data(), dt,
+                                measure_energy, local, elastic);
         contacts += to - from;
       }
       numbered += count;

@@ -160,7 +160,7 @@ void Simulation::run_steps(std::uint64_t steps) {
 // after-integration effects only that work on one list of balls (those balls are kicked now and
 // the effects run on them, as in step()). Returns false, changing nothing, otherwise.
 bool Simulation::defer_second_half_kick() {
-  if (sleep_ || !after_step_effects_.empty()) return false;
+  if (sleep_ || !after_step_effects_.empty() || particles_.size() < settings_.fused_half_kick_minimum_balls) return false;
   const std::vector<std::int32_t>* listed = nullptr;
   for (Effect* effect : after_integration_effects_) {
     const std::vector<std::int32_t>* balls = effect->after_integration_balls(*contacts_);

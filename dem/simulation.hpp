@@ -44,6 +44,13 @@ struct SimulationSettings {
   // sort_interval-th neighbour rebuild, the first included; 0: never (indices then stay as given,
   // but for removals). Ids, not indices, name a ball across steps either way.
   std::uint32_t sort_interval = 0;
+  // run_steps does each step's second half-kick inside the next step's first half-step (where
+  // nothing reads the velocities between them) from this many balls on. It saves a pass over the
+  // columns, which pays only once they outgrow the caches: on the development machine (8 MB of
+  // L3, about 140 bytes a ball) 10 % faster at 200,000 balls, the same at 50,000, 1-3 % slower at
+  // 10,000, where the second pass is cheap and the balls an after-integration effect lists are
+  // kicked apart (bench/RESULTS.md, issue 8, session 16). The results are the same bit for bit.
+  std::size_t fused_half_kick_minimum_balls = 65536;
 };
 
 struct RemovedBall {
@@ -72,7 +79,8 @@ class Simulation {
   // `steps` steps, the same as as many calls of step() bit for bit, but where nothing reads the
   // velocities between two of them (no sleeping balls, no after-step effect, after-integration
   // effects only that work on a list of balls) each step's second half-kick is done inside the
-  // next step's first half-step: one pass over the balls' columns instead of two.
+  // next step's first half-step: one pass over the balls' columns instead of two (from
+  // SimulationSettings::fused_half_kick_minimum_balls balls on).
   void run_steps(std::uint64_t steps);
 
   double time() const { return time_; }

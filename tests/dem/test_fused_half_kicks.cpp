@@ -39,7 +39,9 @@ class SpeedRecorder final : public Effect {
   double speeds = 0.0;  // m/s, summed over balls and steps
 };
 
-enum class Extra { none, sleeping, spin_drag, speed_recorder };
+// What the scene has besides the heap: nothing, or something that reads the state between steps,
+// or the engine's default fusing threshold (65,536 balls, far above the heap's).
+enum class Extra { none, sleeping, spin_drag, speed_recorder, default_threshold };
 
 // A loose heap of `balls` balls over a triangulated floor in a box of planes, with damping and
 // rolling resistance by sag; its top layer thrown upwards out of the domain (removals), the balls
@@ -64,6 +66,7 @@ Simulation heap(std::size_t balls, int threads, Extra extra) {
   settings.threads = threads;
   settings.skin = 0.2;
   settings.sort_interval = 3;
+  if (extra != Extra::default_threshold) settings.fused_half_kick_minimum_balls = 0;  // fused at any size
   settings.domain = Box{Vector3(-1, -1, -1), Vector3(side + 1, side + 1, 0.6 + spacing * static_cast<double>(top_layer) + 3.0)};
   if (extra == Extra::sleeping) settings.sleep = SleepSettings{0.2, 0.05, 0.3};
   ContactSetup setup = linear_setup(1e7);
@@ -122,9 +125,10 @@ TEST_CASE("run_steps fuses the second half-kicks and gives the state of as many 
   }
 }
 
-TEST_CASE("run_steps fuses nothing where the velocities are read between steps, and agrees with step()", "[fast][integration]") {
+TEST_CASE("run_steps fuses nothing where the velocities are read between steps or below its threshold, and agrees with step()",
+          "[fast][integration]") {
   ThreadCountGuard guard;
-  for (const Extra extra : {Extra::sleeping, Extra::spin_drag, Extra::speed_recorder}) {
+  for (const Extra extra : {Extra::sleeping, Extra::spin_drag, Extra::speed_recorder, Extra::default_threshold}) {
     INFO("case " << static_cast<int>(extra));
     Simulation fused = heap(1500, 1, extra);
     Simulation plain = heap(1500, 1, extra);
