@@ -359,6 +359,7 @@ class ComposedContactModel final : public ContactModel {
   template <bool Excluding>
   std::size_t list_touching_pairs(std::size_t begin, std::size_t end, const Particles& p, const std::int32_t* __restrict first,
                                   const std::int32_t* __restrict second, std::int32_t* __restrict listed, double& released);
+  template <bool Marking>
   void evaluate_touching_pairs(const std::int32_t* __restrict listed, std::size_t count, const Particles& p,
                                const std::int32_t* __restrict first, const std::int32_t* __restrict second, Vector3* __restrict force,
                                Vector3* __restrict torque, std::uint8_t* __restrict written, double dt, bool measure_energy,

@@ -64,7 +64,10 @@ std::size_t ComposedContactModel<Law>::list_touching_pairs(std::size_t begin, st
 // that the contact law compiles to one straight body with the columns'
 // pointers in registers; inside the OpenMP region GCC gave up inlining the
 // law's small Eigen helpers.
+// Marking: `written` marks the buffer units of the balls it adds into (threads 1..; thread 0
+// adds into the particles' columns, and its loop is left without the stores).
 template <class Law>
+template <bool Marking>
 [[gnu::flatten]] void ComposedContactModel<Law>::evaluate_touching_pairs(const std::int32_t* __restrict listed, std::size_t count,
                                                                          const Particles& p, const std::int32_t* __restrict first,
                                                                          const std::int32_t* __restrict second, Vector3* __restrict force,
@@ -102,7 +105,7 @@ template <class Law>
     force[c.j] -= out.force;
     torque[c.i] += c.lever_i.cross(out.force) + out.moment;
     torque[c.j] -= c.lever_j.cross(out.force) + out.moment;
-    if (written != nullptr) {  // a buffer's (thread 0 adds into the particles' columns)
+    if constexpr (Marking) {
       written[c.i / buffer_unit_balls] = 1;
       written[c.j / buffer_unit_balls] = 1;
     }
@@ -200,8 +203,11 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
       const std::size_t from = std::max(share_begin, numbered), to = std::min(share_end, numbered + count);
       if (from < to) {
         const std::int32_t* listed = touching_list_.data() + detail::equal_block(pair_count, s, team).first + (from - numbered);
-        evaluate_touching_pairs(listed, to - from, p, first, second, force, torque, thread == 0 ? nullptr : written_units_[thread].data(), dt,
-                                measure_energy, local, elastic);
+        if (thread == 0)
+          evaluate_touching_pairs<false>(listed, to - from, p, first, second, force, torque, nullptr, dt, measure_energy, local, elastic);
+        else
+          evaluate_touching_pairs<true>(listed, to - from, p, first, second, force, torque, written_units_[thread].data(), dt, measure_energy,
+                                        local, elastic);
         contacts += to - from;
       }
       numbered += count;
