@@ -7,7 +7,8 @@
 // with balls leaving the domain and spatial sorts (permutations between
 // steps), on one and two threads; and that where something reads the state
 // between steps (sleeping, an after-step effect, an after-integration effect on
-// every ball) nothing is fused and the runs still agree.
+// every ball), or the balls are fewer than the fusing threshold, nothing is
+// fused and the runs still agree.
 #include "test_hard_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
