@@ -255,29 +255,17 @@ bool Simulation::first_half_step() {
 }
 
 void Simulation::second_half_step() {
-  const std::size_t n = particles_.size();
-  const double half = 0.5 * dt_;
-  double* v = components(particles_.velocity);
-  double* w = components(particles_.spin);
-  const double* f = components(particles_.force);
-  const double* t = components(particles_.torque);
-  const double* inverse_mass = particles_.inverse_mass.data();
-  const double* inverse_inertia = particles_.inverse_inertia.data();
-  bool finite = true;
-  const std::int32_t* listed = sleep_ ? sleep_->awake().data() : nullptr;
-  const std::size_t count = sleep_ ? sleep_->awake().size() : n;
-#pragma omp parallel reduction(&& : finite) num_threads(thread_count_for(count))
-  {
-    const auto [begin, end] = thread_block(count);
-    finite = std::isfinite(listed ? kick<true>(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia, listed)
-                                  : kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
-  }
-  if (!finite) report_non_finite();
+  if (sleep_) second_half_kick(sleep_->awake().data(), sleep_->awake().size(), false);
+  else second_half_kick(nullptr, particles_.size(), false);
 }
 
-// The second half-kick of the listed balls (ascending) alone, each thread on those of its own
-// ball block (where the after-integration effects that work on them will visit them).
-void Simulation::kick_listed(const std::vector<std::int32_t>& balls) {
+// The second half-kick of an effect's listed balls (ascending) alone, each thread on those of its
+// own ball block (where the after-integration effects that work on them will visit them).
+void Simulation::kick_listed(const std::vector<std::int32_t>& balls) { second_half_kick(balls.data(), balls.size(), true); }
+
+// The second half-kick of the balls 0 .. count - 1, or of listed[0 .. count - 1]: split into equal
+// blocks of the list (the awake balls) or, by_ball_block, by the threads' ball blocks.
+void Simulation::second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block) {
   const std::size_t n = particles_.size();
   const double half = 0.5 * dt_;
   double* v = components(particles_.velocity);
@@ -287,11 +275,12 @@ void Simulation::kick_listed(const std::vector<std::int32_t>& balls) {
   const double* inverse_mass = particles_.inverse_mass.data();
   const double* inverse_inertia = particles_.inverse_inertia.data();
   bool finite = true;
-#pragma omp parallel reduction(&& : finite) num_threads(thread_count_for(n))
+#pragma omp parallel reduction(&& : finite) num_threads(thread_count_for(by_ball_block ? n : count))
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
-    const auto [begin, end] = listed_ball_block(balls.data(), balls.size(), n, thread, team);
-    finite = std::isfinite(kick<true>(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia, balls.data()));
+    const auto [begin, end] = by_ball_block ? listed_ball_block(listed, count, n, thread, team) : thread_block(count);
+    finite = std::isfinite(listed ? kick<true>(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia, listed)
+                                  : kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
   }
   if (!finite) report_non_finite();
 }
