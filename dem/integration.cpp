@@ -259,12 +259,10 @@ void Simulation::second_half_step() {
   else second_half_kick(nullptr, particles_.size(), false);
 }
 
-// The second half-kick of an effect's listed balls (ascending) alone, each thread on those of its
-// own ball block (where the after-integration effects that work on them will visit them).
-void Simulation::kick_listed(const std::vector<std::int32_t>& balls) { second_half_kick(balls.data(), balls.size(), true); }
-
-// The second half-kick of the balls 0 .. count - 1, or of listed[0 .. count - 1]: split into equal
-// blocks of the list (the awake balls) or, by_ball_block, by the threads' ball blocks.
+// The second half-kick of the balls 0 .. count - 1, or of listed[0 .. count - 1] (ascending): split
+// into equal blocks of the list (the awake balls) or, by_ball_block, by the threads' ball blocks
+// (an effect's listed balls, each thread on those of its own block, where the after-integration
+// effects that work on them will visit them).
 void Simulation::second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block) {
   const std::size_t n = particles_.size();
   const double half = 0.5 * dt_;

@@ -168,7 +168,7 @@ bool Simulation::defer_second_half_kick() {
     listed = balls;
   }
   if (listed) {
-    kick_listed(*listed);
+    second_half_kick(listed->data(), listed->size(), true);
     const ActiveBalls balls = active_balls();
     for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
   }

@@ -130,8 +130,7 @@ class Simulation {
   bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
   void second_half_step();
   bool defer_second_half_kick();  // true when the step's second half-kick is left to the next first half-step
-  void kick_listed(const std::vector<std::int32_t>& balls);  // the second half-kick of those balls alone
-  void second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block);
+  void second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block);  // of those balls alone (dem/integration.cpp)
   void rebuild();
   void repartition_pairs();  // after sleep or wake events (sleeping only)
   std::span<const BallLinks> ball_links();  // the effects' links (bonds), gathered for the sleep control
