@@ -14,11 +14,14 @@
 namespace talus::dem {
 
 // Loop iterations (balls, pairs, wall candidates: each loop counts its own items). Measured on the
-// 2-core development machine (bench/RESULTS.md, size sweep): a slope of 2,000 balls ran slower on two
-// threads than on one at 2048 (34 against 26 ns per ball-step: a parallel region costs microseconds
-// there), while the Åknes-scale scene, 2,600 balls but 5,000 to 10,000 pairs and up to 9,000 wall
-// candidates, gains from two threads in its contact loops; so those count pairs and candidates.
-inline constexpr std::size_t minimum_parallel_work = 4096;
+// 2-core development machine (bench/RESULTS.md, issue 8, session 17): at 1024 the Åknes-scale
+// scene's moving phase (2,600 balls, 120 s simulated) ran in 25.9 s against 31.0 s at 4096 (its
+// ball loops, the half-steps and the effects, then on two threads), and a 2,000-ball slope at
+// 3.35e7 particle-steps/s against 3.04e7; 512 was no faster than 1024 (25.9 s, 3.39e7), 2048 in
+// between (26.5 s, 3.21e7). (Session 4 had measured 2048 as too low for a 2,000-ball slope, on the
+// engine of then.) The threshold moves rounding only: a contact loop on two threads sums each
+// ball's forces in another order than on one.
+inline constexpr std::size_t minimum_parallel_work = 1024;
 
 inline int thread_count_for(std::size_t work) { return work >= minimum_parallel_work ? omp_get_max_threads() : 1; }
 

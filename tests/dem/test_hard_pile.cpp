@@ -268,6 +268,6 @@ TEST_CASE("a pile of 300 balls on a mesh floor settles and stays put (2.5e4 step
 }
 
 TEST_CASE("a pile of 2100 balls on a mesh floor settles and stays put (1e5 steps)", "[slow][hard][mesh]") {
-  // Above the engine's 2048-ball threshold, so every loop runs on all threads.
+  // Above the engine's 1024-item threshold (dem/parallel.hpp), so every loop runs on all threads.
   check_pile(pile(2100, 12, 60000, 40000));
 }
