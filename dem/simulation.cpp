@@ -91,10 +91,13 @@ std::vector<std::string> Simulation::effect_names() const {
 }
 
 void Simulation::compute_forces(double dt, bool measure_energy) {
-  const std::size_t n = particles_.size();
   if (!forces_cleared_) {  // forces start from the uniform body forces m a (none: zero)
-#pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
-    for (std::size_t i = 0; i < n; ++i) {
+    // Of the awake balls only, when balls sleep: nothing reads a sleeper's force, and waking
+    // clears it (the quiet end of the Åknes-scale scene spent 8 % of its time clearing sleepers).
+    const ActiveBalls balls = active_balls();
+#pragma omp parallel for schedule(static) num_threads(thread_count_for(balls.count))
+    for (std::size_t k = 0; k < balls.count; ++k) {
+      const std::size_t i = balls[k];
       particles_.force[i] = particles_.mass[i] * uniform_acceleration_;
       particles_.torque[i].setZero();
     }

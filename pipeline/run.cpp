@@ -128,7 +128,7 @@ class RunRecorder {
     if (config.output.snapshot_interval > 0.0) snapshots_ = std::make_unique<SnapshotWriter>(directory);
     initial_energy_ = sim.energy().total();
     record();
-    peak_speed_ = tracker_.update(sim.particles(), sim.time()).max_speed;
+    peak_speed_ = tracker_.update(sim.particles(), sim.time(), asleep_column()).max_speed;
     checkpoint_clock_.due(sim.time());  // not at t = 0
   }
 
@@ -142,7 +142,7 @@ class RunRecorder {
       const bool energy_due = energy_clock_.interval > 0.0 && sim_.time() + sim_.time_step() + 1e-12 >= energy_clock_.next;
       sim_.step(energy_due);
       for (auto& contribution : contributions_) contribution->after_step(sim_);
-      const RestTracker::StepState state = tracker_.update(sim_.particles(), sim_.time());
+      const RestTracker::StepState state = tracker_.update(sim_.particles(), sim_.time(), asleep_column());
       peak_speed_ = std::max(peak_speed_, state.max_speed);
       record();
       progress_.update(sim_.time(), s + 1);
@@ -182,6 +182,8 @@ class RunRecorder {
   }
 
  private:
+  const std::uint8_t* asleep_column() const { return sim_.sleep_control() ? sim_.sleep_control()->asleep() : nullptr; }
+
   std::function<bool(std::int64_t)> water_test() const {
     if (contributions_.empty()) return {};
     return [this](std::int64_t id) {

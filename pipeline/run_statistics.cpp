@@ -42,6 +42,7 @@ RestTracker::RestTracker(const dem::Particles& initial, double rest_speed, doubl
   radius_.assign(size, 0.0);
   rest_since_.assign(size, not_yet);
   water_time_.assign(size, not_yet);
+  settled_asleep_.assign(size, 0);
   for (std::size_t i = 0; i < initial.size(); ++i) {
     const auto id = static_cast<std::size_t>(initial.id[i]);
     start_[id] = initial.position[i];
@@ -52,12 +53,18 @@ RestTracker::RestTracker(const dem::Particles& initial, double rest_speed, doubl
   }
 }
 
-RestTracker::StepState RestTracker::update(const dem::Particles& particles, double time) {
+RestTracker::StepState RestTracker::update(const dem::Particles& particles, double time, const std::uint8_t* asleep) {
   time_ = time;
   StepState state;
   state.remaining = particles.size();
   for (std::size_t i = 0; i < particles.size(); ++i) {
     const auto id = static_cast<std::size_t>(particles.id[i]);
+    // A sleeper at rest stays so, with speed 0, until it wakes: nothing of its record can change.
+    if (asleep != nullptr && asleep[i] && settled_asleep_[id]) {
+      ++state.finished;
+      ++state.sleepers_skipped;
+      continue;
+    }
     const double speed = particles.velocity[i].norm();
     state.max_speed = std::max(state.max_speed, speed);
     if (speed < rest_speed_) {
@@ -68,6 +75,7 @@ RestTracker::StepState RestTracker::update(const dem::Particles& particles, doub
     if (entered_water_ && std::isnan(water_time_[id]) && entered_water_(particles.id[i])) water_time_[id] = time;
     const bool at_rest = !std::isnan(rest_since_[id]) && time - rest_since_[id] >= rest_time_ * (1.0 - 1e-12);
     if (at_rest || !std::isnan(water_time_[id])) ++state.finished;
+    settled_asleep_[id] = asleep != nullptr && asleep[i] && at_rest;
   }
   return state;
 }
@@ -191,6 +199,7 @@ void RestTracker::restore_state(const dem::StateArchive& archive) {
   time_ = archive.get_value<double>("run/tracker_time");
   if (rest_since_.size() != start_.size() || water_time_.size() != start_.size())
     throw InputError("the checkpoint's rest record does not fit this scene's balls");
+  settled_asleep_.assign(start_.size(), 0);  // looked at again from the next update on
 }
 
 }  // namespace talus::pipeline

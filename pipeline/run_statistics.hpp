@@ -46,9 +46,13 @@ class RestTracker {
     double max_speed = 0.0;           // m/s, over the remaining balls
     std::size_t finished = 0;         // remaining balls at rest or in the water
     std::size_t remaining = 0;        // balls still in the simulation
+    std::size_t sleepers_skipped = 0; // balls asleep and at rest, not looked at again (counted in finished)
   };
-  // Call after every step with the simulation time (s).
-  StepState update(const dem::Particles& particles, double time);
+  // Call after every step with the simulation time (s). `asleep`: the engine's column of sleeping
+  // balls (dem::SleepControl::asleep), or nullptr. A sleeper's velocity is zero, so one that is at
+  // rest is skipped until it wakes: on the Åknes-scale scene, with most balls asleep, this loop
+  // was a quarter of the first thread's time (bench/RESULTS.md, issue 8, session 17).
+  StepState update(const dem::Particles& particles, double time, const std::uint8_t* asleep = nullptr);
 
   // Every ball's outcome at `time`, the removed ones from the simulation's record.
   std::vector<BallOutcome> outcomes(const dem::Simulation& simulation) const;
@@ -63,6 +67,7 @@ class RestTracker {
   std::vector<dem::Vector3> start_;
   std::vector<double> mass_, radius_, rest_since_;  // rest_since: NaN while moving
   std::vector<double> water_time_;                  // NaN until the ball entered the water
+  std::vector<std::uint8_t> settled_asleep_;         // 1: asleep and at rest at its last look (not checkpointed: it only saves work)
   double total_mass_ = 0.0, time_ = 0.0;
 };
 

@@ -7,8 +7,11 @@
 #include <catch2/catch_test_macros.hpp>
 #include <catch2/matchers/catch_matchers_floating_point.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
+#include <set>
 
 using namespace talus::pipeline;
 using Catch::Matchers::WithinAbs;
@@ -107,4 +110,63 @@ TEST_CASE("a ball is at rest once its speed stayed below the threshold for the r
   CHECK(stop_reason(state, true) == "all_at_rest");
   CHECK_FALSE(stop_reason(state, false).has_value());
   CHECK(stop_reason({0.0, 0, 0}, true) == "all_removed");
+}
+
+// The engine leaves a sleeper's velocity at exactly zero until it wakes, so the tracker may skip a
+// sleeper once it is at rest (dem::SleepControl::asleep, passed by the run loop). The same balls,
+// looked at in full by a second tracker, must give the same step states and the same records at
+// every step: 40 balls over 3,000 steps of 0.01 s, each going through awake spells (speeds drawn
+// around the rest threshold) and asleep spells, some entering the water, some in the very step
+// they fall asleep, with the balls reordered now and then (the asleep column moves with them).
+TEST_CASE("skipping sleepers at rest changes nothing the rest tracker reports or records", "[fast][runout]") {
+  constexpr std::size_t count = 40;
+  constexpr double rest_speed = 0.1, rest_time = 0.5;  // m/s, s
+  talus::dem::Particles particles;
+  for (std::size_t i = 0; i < count; ++i) {
+    talus::dem::BallDefinition definition;
+    definition.radius = 0.5;
+    definition.position = talus::dem::Vector3(2.0 * static_cast<double>(i), 0, 0);
+    particles.add(definition);
+  }
+  std::vector<std::uint8_t> asleep(count, 0);
+  std::set<std::int64_t> in_water;
+  const auto entered = [&in_water](std::int64_t id) { return in_water.count(id) != 0; };
+  RestTracker skipping(particles, rest_speed, rest_time, entered), looking(particles, rest_speed, rest_time, entered);
+  std::mt19937_64 random(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::size_t skipped = 0;
+  talus::dem::Particles::ColumnSpares spares;
+  for (int step = 1; step <= 3000; ++step) {
+    const double time = 0.01 * step;
+    for (std::size_t i = 0; i < count; ++i) {
+      const bool falls_asleep = !asleep[i] && unit(random) < 0.01, wakes = asleep[i] && unit(random) < 0.005;
+      if (falls_asleep) asleep[i] = 1;
+      if (wakes) asleep[i] = 0;
+      if (asleep[i]) particles.velocity[i].setZero();
+      else if (wakes || unit(random) < 0.05) particles.velocity[i] = talus::dem::Vector3(0.15 * unit(random), 0.05 * unit(random), 0);
+      if ((!asleep[i] || falls_asleep) && unit(random) < 0.002) in_water.insert(particles.id[i]);
+    }
+    if (step % 500 == 0) {  // reversed, as a spatial sort reorders them
+      std::vector<std::int32_t> reversed(count);
+      for (std::size_t i = 0; i < count; ++i) reversed[i] = static_cast<std::int32_t>(count - 1 - i);
+      particles.permute(reversed, spares);
+      std::reverse(asleep.begin(), asleep.end());
+    }
+    const RestTracker::StepState fast = skipping.update(particles, time, asleep.data());
+    const RestTracker::StepState full = looking.update(particles, time);
+    REQUIRE(fast.finished == full.finished);
+    REQUIRE(fast.max_speed == full.max_speed);
+    REQUIRE(fast.remaining == full.remaining);
+    skipped += fast.sleepers_skipped;
+  }
+  talus::dem::StateArchive fast_record, full_record;
+  skipping.save_state(fast_record);
+  looking.save_state(full_record);
+  for (const char* column : {"run/rest_since", "run/water_time"}) {
+    const std::vector<double> fast = fast_record.get<double>(column), full = full_record.get<double>(column);
+    REQUIRE(fast.size() == full.size());
+    for (std::size_t k = 0; k < fast.size(); ++k) CHECK(((std::isnan(fast[k]) && std::isnan(full[k])) || fast[k] == full[k]));
+  }
+  CHECK(in_water.size() > 3);
+  CHECK(skipped > 10000);  // the skip did happen: most sleepers are at rest
 }
