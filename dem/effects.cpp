@@ -106,8 +106,8 @@ class RollingResistanceBySag final : public Effect {
     // with wall contacts: a sleeper's spin is zero, and this leaves it so), or the awake balls when
     // they are fewer (once most of the mass sleeps on the wall: the others have no wall contact).
     // Either way the same balls change, in the same order.
-    const bool reachable_fewer = table.reachable_listed && !(balls.listed && balls.count < table.reachable.size());
-    const ActiveBalls visited = reachable_fewer ? ActiveBalls{table.reachable.data(), table.reachable.size()} : balls;
+    const bool visit_reachable = table.reachable_listed && !(balls.listed && balls.count < table.reachable.size());
+    const ActiveBalls visited = visit_reachable ? ActiveBalls{table.reachable.data(), table.reachable.size()} : balls;
     double dissipated = 0.0;
     // A team as for a loop over all the balls, each thread visiting the listed balls of its own ball
     // block: the spins stay in the cache of the core whose half-steps work on them. (Split by the

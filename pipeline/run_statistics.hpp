@@ -50,8 +50,8 @@ class RestTracker {
   };
   // Call after every step with the simulation time (s). `asleep`: the engine's column of sleeping
   // balls (dem::SleepControl::asleep), or nullptr. A sleeper's velocity is zero, so one that is at
-  // rest is skipped until it wakes: on the Åknes-scale scene, with most balls asleep, this loop
-  // was a quarter of the first thread's time (bench/RESULTS.md, issue 8, session 17).
+  // rest is skipped until it wakes: in the quiet end of the Åknes-scale scene, with most balls
+  // asleep, this loop had 12 % of the two threads' samples (bench/RESULTS.md, issue 8, session 17).
   StepState update(const dem::Particles& particles, double time, const std::uint8_t* asleep = nullptr);
 
   // Every ball's outcome at `time`, the removed ones from the simulation's record.
