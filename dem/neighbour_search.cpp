@@ -205,10 +205,9 @@ void list_wall_candidates(const Vector3& p, double reach, const std::vector<Wall
       continue;
     }
     triangles.clear();
-    wall.mesh->index().query(p - Vector3::Constant(reach), p + Vector3::Constant(reach), triangles);
-    std::sort(triangles.begin(), triangles.end());
-    triangles.erase(std::unique(triangles.begin(), triangles.end()), triangles.end());
+    wall.mesh->index().query(p - Vector3::Constant(reach), p + Vector3::Constant(reach), triangles);  // once each
     const MeshGeometry& mesh = *wall.mesh;
+    const std::size_t first = out.size();
     // Lower bounds of the distance first (bounding sphere, plane; margins far above rounding), the exact distance last.
     const double slack = 1e-12 * (reach + p.cwiseAbs().maxCoeff());
     for (const std::int32_t t : triangles) {
@@ -218,6 +217,9 @@ void list_wall_candidates(const Vector3& p, double reach, const std::vector<Wall
       if (std::abs((p - mesh.bound_centre(k)).dot(mesh.normal(k))) >= reach + slack) continue;
       if (distance_to_triangle(mesh, t, p) < reach) out.push_back({static_cast<std::int32_t>(w), t});
     }
+    // The few kept in triangle order (the query's is the cells').
+    std::sort(out.begin() + static_cast<std::ptrdiff_t>(first), out.end(),
+              [](const WallCandidate& a, const WallCandidate& b) { return a.triangle < b.triangle; });
   }
 }
 }  // namespace

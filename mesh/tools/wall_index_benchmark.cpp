@@ -6,7 +6,7 @@
 // index first proposes triangles for the sphere's bounding box, the grid the
 // triangles listed in the cells the box overlaps, the tree those passing
 // CGAL's exact box-triangle test (fewer); then, as the engine's neighbour
-// search does, the proposals are deduplicated and kept when the exact
+// search does, the proposals (the grid reports each triangle once) are kept when the exact
 // point-triangle distance is within reach. Both rows count the same kept
 // candidates; the time is that of the whole question.
 // Usage: talus_wall_index_benchmark [N=1000] [tolerance m=0] [queries=200000]
@@ -113,9 +113,7 @@ Row measure_grid(const talus::dem::TriangleMesh& mesh, const std::vector<QueryBo
   start = std::chrono::steady_clock::now();
   for (const auto& box : boxes) {
     found.clear();
-    index.query(box.low, box.high, found);
-    std::sort(found.begin(), found.end());  // a triangle spanning several cells is listed in each
-    found.erase(std::unique(found.begin(), found.end()), found.end());
+    index.query(box.low, box.high, found);  // each triangle once
     row.proposed += found.size();
     row.kept += kept_candidates(mesh, box, found);
   }
