@@ -85,11 +85,12 @@ class ComposedContactModel final : public ContactModel {
     std::vector<std::uint8_t>& touching = spare_touching_;
     std::vector<std::uint8_t>& lower_first = spare_lower_first_;
     std::vector<PairKey>& keys = spare_keys_;
-    fill_column(history, n, History{});
-    fill_column(touching, n, std::uint8_t{0});
+    resize_column(history, n);
+    resize_column(touching, n);
     resize_column(lower_first, n);
     resize_column(keys, n);
-    // Each new pair looks up its own history: independent, so in parallel.
+    // Each new pair looks up its own history: independent, so in parallel. Every column written
+    // here once (they were cleared first, on one thread, and the found pairs written twice).
 #pragma omp parallel for schedule(static) num_threads(thread_count_for(n))
     for (std::size_t k = 0; k < n; ++k) {
       const std::int64_t a = particles.id[static_cast<std::size_t>(search.pair_first()[k])];
@@ -97,10 +98,13 @@ class ComposedContactModel final : public ContactModel {
       keys[k] = {std::min(a, b), std::max(a, b)};
       lower_first[k] = a < b;
       const std::int64_t found = old_touching_pair(keys[k]);
-      if (found < 0) continue;
+      touching[k] = found >= 0;
+      if (found < 0) {
+        history[k] = History{};
+        continue;
+      }
       history[k] = history_[static_cast<std::size_t>(found)];
       if (lower_first_[static_cast<std::size_t>(found)] != lower_first[k]) history[k].flip();
-      touching[k] = 1;
     }
     // Every touching pair of the old list is in the new one (its balls are within reach), except
     // those of removed balls, whose springs on_permute released.

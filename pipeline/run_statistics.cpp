@@ -55,28 +55,36 @@ RestTracker::RestTracker(const dem::Particles& initial, double rest_speed, doubl
 
 RestTracker::StepState RestTracker::update(const dem::Particles& particles, double time, const std::uint8_t* asleep) {
   time_ = time;
-  StepState state;
-  state.remaining = particles.size();
+  // Sums in locals, not in the returned state: the compiler kept a running maximum there in memory,
+  // so that each ball's square root waited for the last ball's store (40 % of this loop's samples).
+  // The largest squared speed, rooted once, is the largest speed exactly (the rounded root is monotonic).
+  double max_speed_squared = 0.0;  // m²/s²
+  std::size_t finished = 0, sleepers_skipped = 0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
     const auto id = static_cast<std::size_t>(particles.id[i]);
     // A sleeper at rest stays so, with speed 0, until it wakes: nothing of its record can change.
     if (asleep != nullptr && asleep[i] && settled_asleep_[id]) {
-      ++state.finished;
-      ++state.sleepers_skipped;
+      ++finished;
+      ++sleepers_skipped;
       continue;
     }
-    const double speed = particles.velocity[i].norm();
-    state.max_speed = std::max(state.max_speed, speed);
-    if (speed < rest_speed_) {
+    const double speed_squared = particles.velocity[i].squaredNorm();
+    max_speed_squared = std::max(max_speed_squared, speed_squared);
+    if (std::sqrt(speed_squared) < rest_speed_) {
       if (std::isnan(rest_since_[id])) rest_since_[id] = time;
     } else {
       rest_since_[id] = not_yet;
     }
     if (entered_water_ && std::isnan(water_time_[id]) && entered_water_(particles.id[i])) water_time_[id] = time;
     const bool at_rest = !std::isnan(rest_since_[id]) && time - rest_since_[id] >= rest_time_ * (1.0 - 1e-12);
-    if (at_rest || !std::isnan(water_time_[id])) ++state.finished;
+    if (at_rest || !std::isnan(water_time_[id])) ++finished;
     settled_asleep_[id] = asleep != nullptr && asleep[i] && at_rest;
   }
+  StepState state;
+  state.max_speed = std::sqrt(max_speed_squared);
+  state.finished = finished;
+  state.remaining = particles.size();
+  state.sleepers_skipped = sleepers_skipped;
   return state;
 }
 

@@ -7,7 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdint>
-#include <unordered_set>
+#include <vector>
 
 namespace talus::pipeline {
 namespace {
@@ -137,9 +137,16 @@ class WaterContribution final : public RunContribution {
   std::string name() const override { return "water_entry"; }
   void after_step(const dem::Simulation&) override {
     const auto& events = coupling_.record->events;
-    for (; seen_ < events.size(); ++seen_) entered_.insert(events[seen_].id);
+    for (; seen_ < events.size(); ++seen_) {
+      const auto id = static_cast<std::size_t>(events[seen_].id);
+      if (id >= entered_.size()) entered_.resize(id + 1, 0);
+      entered_[id] = 1;
+    }
   }
-  bool entered_water(std::int64_t id) const override { return entered_.count(id) != 0; }
+  // Asked for every ball not yet in the water at every step: a flag by id, not a hash lookup.
+  bool entered_water(std::int64_t id) const override {
+    return id >= 0 && static_cast<std::size_t>(id) < entered_.size() && entered_[static_cast<std::size_t>(id)];
+  }
   void finish(const dem::Simulation& simulation, StagedOutputs& staged, SummaryFigures& figures) override {
     const coupling::EntryTotals totals = write_water_entry_outputs(coupling_, staged, simulation.time());
     figures.set("entered_mass_kg", totals.mass);
@@ -154,7 +161,7 @@ class WaterContribution final : public RunContribution {
  private:
   WaterCoupling coupling_;
   std::size_t seen_ = 0;  // events already in entered_
-  std::unordered_set<std::int64_t> entered_;
+  std::vector<std::uint8_t> entered_;  // by ball id: 1 once its entry event is recorded
 };
 
 }  // namespace
