@@ -29,7 +29,7 @@ TriangleClosestPoint closest_point_on_triangle(const Vector3& p, const Vector3& 
 
 double distance_to_triangle(const MeshGeometry& mesh, std::int32_t triangle, const Vector3& point) {
   const auto t = static_cast<std::size_t>(triangle);
-  const auto closest = closest_point_on_triangle(point, mesh.mesh().vertex(t, 0), mesh.mesh().vertex(t, 1), mesh.mesh().vertex(t, 2));
+  const auto closest = closest_point_on_triangle(point, mesh.corner(t, 0), mesh.corner(t, 1), mesh.corner(t, 2));
   return (point - closest.point).norm();
 }
 
@@ -121,7 +121,7 @@ void collect_hits(const MeshGeometry& mesh, std::span<const Candidate> candidate
     const double sphere_reach = reach + mesh.bound_radius(t);
     if ((centre - mesh.bound_centre(t)).squaredNorm() >= sphere_reach * sphere_reach) continue;
     if (std::abs((centre - mesh.bound_centre(t)).dot(mesh.normal(t))) >= reach) continue;
-    const auto closest = closest_point_on_triangle(centre, m.vertex(t, 0), m.vertex(t, 1), m.vertex(t, 2));
+    const auto closest = closest_point_on_triangle(centre, mesh.corner(t, 0), mesh.corner(t, 1), mesh.corner(t, 2));
     const double distance_squared = (centre - closest.point).squaredNorm();
     if (distance_squared >= radius * radius) continue;
     std::int32_t feature_id = triangle;

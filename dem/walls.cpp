@@ -33,18 +33,23 @@ MeshGeometry::MeshGeometry(TriangleMesh mesh) : mesh_(std::move(mesh)) {
     if (!(mesh_.doubled_area(t) > 0.0))
       throw std::invalid_argument("mesh triangle " + std::to_string(t) + " is degenerate (zero area)");
   }
-  normals_.resize(triangle_count);
   inward_.resize(triangle_count);
-  bound_centres_.resize(triangle_count);
-  bound_radii_.resize(triangle_count);
+  bounds_.resize(triangle_count);
   for (std::size_t t = 0; t < triangle_count; ++t) {
-    normals_[t] = mesh_.face_normal(t);
-    bound_centres_[t] = (mesh_.vertex(t, 0) + mesh_.vertex(t, 1) + mesh_.vertex(t, 2)) / 3.0;
-    bound_radii_[t] = 0.0;
-    for (int k = 0; k < 3; ++k) bound_radii_[t] = std::max(bound_radii_[t], (mesh_.vertex(t, k) - bound_centres_[t]).norm());
+    const Vector3 normal = mesh_.face_normal(t);
+    const Vector3 centre = (mesh_.vertex(t, 0) + mesh_.vertex(t, 1) + mesh_.vertex(t, 2)) / 3.0;
+    double radius = 0.0;
+    for (int k = 0; k < 3; ++k) radius = std::max(radius, (mesh_.vertex(t, k) - centre).norm());
+    TriangleBound& bound = bounds_[t];
+    bound.radius = radius;
+    for (int a = 0; a < 3; ++a) {
+      bound.centre[static_cast<std::size_t>(a)] = centre[a];
+      bound.normal[static_cast<std::size_t>(a)] = normal[a];
+      for (int k = 0; k < 3; ++k) bound.corners[static_cast<std::size_t>(3 * k + a)] = mesh_.vertex(t, k)[a];
+    }
     for (int k = 0; k < 3; ++k) {
       const Vector3 a = mesh_.vertex(t, k), b = mesh_.vertex(t, (k + 1) % 3), opposite = mesh_.vertex(t, (k + 2) % 3);
-      Vector3 u = normals_[t].cross(b - a).normalized();
+      Vector3 u = normal.cross(b - a).normalized();
       if (u.dot(opposite - a) < 0.0) u = -u;
       inward_[t][static_cast<std::size_t>(k)] = u;
     }

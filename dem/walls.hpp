@@ -8,6 +8,7 @@
 #include "dem/triangle_index.hpp"
 #include "dem/triangle_mesh.hpp"
 
+#include <array>
 #include <limits>
 #include <memory>
 #include <string>
@@ -27,12 +28,16 @@ class MeshGeometry {
   explicit MeshGeometry(TriangleMesh mesh);
 
   const TriangleMesh& mesh() const { return mesh_; }
-  const Vector3& normal(std::size_t triangle) const { return normals_[triangle]; }
+  Eigen::Map<const Vector3> normal(std::size_t triangle) const { return Eigen::Map<const Vector3>(bounds_[triangle].normal.data()); }
   // Sphere around a triangle (centre at the centroid, radius to the farthest
   // corner): a point farther than radius + r from the centre is farther than
   // r from the triangle, the contact search's cheap first rejection.
-  const Vector3& bound_centre(std::size_t triangle) const { return bound_centres_[triangle]; }
-  double bound_radius(std::size_t triangle) const { return bound_radii_[triangle]; }
+  Eigen::Map<const Vector3> bound_centre(std::size_t triangle) const { return Eigen::Map<const Vector3>(bounds_[triangle].centre.data()); }
+  double bound_radius(std::size_t triangle) const { return bounds_[triangle].radius; }
+  // Corner k (0, 1, 2) of a triangle: mesh().vertex(triangle, k), from the same two cache lines.
+  Eigen::Map<const Vector3> corner(std::size_t triangle, int k) const {
+    return Eigen::Map<const Vector3>(bounds_[triangle].corners.data() + 3 * k);
+  }
   // Edge k of a triangle joins its corners k and (k+1)%3.
   std::int32_t edge_of(std::size_t triangle, int k) const { return triangle_edges_[triangle][static_cast<std::size_t>(k)]; }
   // Unit vector in the triangle's plane, perpendicular to its edge k, pointing into the triangle.
@@ -56,10 +61,18 @@ class MeshGeometry {
  private:
   void build_adjacency();
 
+  // What the per-step contact search reads of each candidate triangle, in two cache lines of its
+  // own: the bounding sphere and the normal (the cheap rejections), then the corners (the exact
+  // closest point). In separate columns, with the corners behind the vertex indices, a candidate
+  // cost up to six lines.
+  struct alignas(64) TriangleBound {
+    std::array<double, 3> centre;   // m
+    double radius;                  // m
+    std::array<double, 3> normal;   // unit
+    std::array<double, 9> corners;  // m, corner k at 3 k
+  };
   TriangleMesh mesh_;
-  std::vector<Vector3> normals_;
-  std::vector<Vector3> bound_centres_;  // m
-  std::vector<double> bound_radii_;     // m
+  std::vector<TriangleBound> bounds_;
   std::vector<std::array<std::int32_t, 3>> triangle_edges_;
   std::vector<std::array<Vector3, 3>> inward_;
   std::vector<std::int32_t> edge_triangle_offsets_, edge_triangles_;
