@@ -6,7 +6,7 @@
 // - columns across the two axes of largest extent: a terrain sheet spends the
 //   whole budget where it is. The Åknes-scale TIN (7,418 triangles over
 //   2 x 1.1 km and 800 m of relief) got cubes of 55 m; a ball's query box
-//   (18 m) then drew 57 triangles, of which 4 were within reach.
+//   (about 20 m) then drew 57 triangles, of which about 4 were within reach.
 // The measure is the number of triangles in the cell of an average listing
 // (the sum of the squared cell counts over their sum): what a query near the
 // mesh reads per cell.
@@ -18,6 +18,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
 
 namespace talus::dem {
 
@@ -39,6 +42,13 @@ std::array<std::int64_t, 3> fit_cells(const Vector3& extent, const std::array<bo
     if (cells <= budget) return dims;
     size *= 1.25;
   }
+}
+
+// All cells' entries together (a triangle is listed in every cell its bounding box overlaps).
+std::int64_t entry_count(const std::vector<std::int32_t>& counts) {
+  std::int64_t sum = 0;
+  for (const std::int32_t count : counts) sum += count;
+  return sum;
 }
 
 // The number of triangles in the cell of an average listing: sum of squared counts over their sum.
@@ -89,8 +99,11 @@ TriangleIndex::TriangleIndex(const TriangleMesh& mesh) {
   const double cube_load = listing_load(counts);
   use(columns);
   std::vector<std::int32_t> column_counts = count_per_cell(mesh);
-  if (listing_load(column_counts) < cube_load) counts.swap(column_counts);
+  const bool columns_fit = entry_count(column_counts) <= std::numeric_limits<std::int32_t>::max();
+  if (columns_fit && listing_load(column_counts) < cube_load) counts.swap(column_counts);
   else use(cubes);
+  if (entry_count(counts) > std::numeric_limits<std::int32_t>::max())
+    throw std::length_error("triangle index: more than 2^31 cell entries (" + std::to_string(triangle_count) + " triangles)");
 
   // Compressed rows: the counts' prefix sums, then the triangles filled in.
   const std::size_t cells = counts.size();

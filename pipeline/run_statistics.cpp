@@ -55,9 +55,9 @@ RestTracker::RestTracker(const dem::Particles& initial, double rest_speed, doubl
 
 RestTracker::StepState RestTracker::update(const dem::Particles& particles, double time, const std::uint8_t* asleep) {
   time_ = time;
-  // Sums in locals, not in the returned state: the compiler kept a running maximum there in memory,
-  // so that each ball's square root waited for the last ball's store (40 % of this loop's samples).
-  // The largest squared speed, rooted once, is the largest speed exactly (the rounded root is monotonic).
+  // Sums in locals, not in the returned state, which the compiler kept in memory (a load and a store
+  // of the running maximum per ball). The largest squared speed, rooted once, is the largest speed
+  // exactly (the rounded square root is monotonic).
   double max_speed_squared = 0.0;  // m²/s²
   std::size_t finished = 0, sleepers_skipped = 0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
