@@ -9,6 +9,7 @@
 #include "pipeline/config.hpp"
 #include "pipeline/config_schema.hpp"
 #include "pipeline/errors.hpp"
+#include "pipeline/release_cache.hpp"
 #include "pipeline/gnuplot.hpp"
 #include "pipeline/report.hpp"
 #include "pipeline/run.hpp"
@@ -225,7 +226,8 @@ int run_command_line(int argc, char** argv) {
   Arguments arguments;
   try {
     setup_logging();
-    app.set_version_flag("--version", "talus " TALUS_VERSION);
+    // The version number and the first 12 digits of the engine fingerprint, which tell builds of one version apart.
+    app.set_version_flag("--version", fmt::format("talus {} (engine {})", TALUS_VERSION, engine_fingerprint().substr(0, 12)));
     define_commands(app, arguments);
   } catch (const std::exception& error) {
     std::cerr << "talus: internal error: " << error.what() << '\n';

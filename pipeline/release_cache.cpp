@@ -5,6 +5,7 @@
 #include "pipeline/release_cache.hpp"
 
 #include "pipeline/atomic_file.hpp"
+#include "pipeline/engine_fingerprint.hpp"  // generated (scripts/engine-fingerprint.cmake)
 
 #include <fmt/format.h>
 
@@ -55,11 +56,14 @@ constexpr const char* header = "talus packed release v1";
 
 }  // namespace
 
+std::string_view engine_fingerprint() { return TALUS_ENGINE_FINGERPRINT; }
+
 std::uint64_t release_cache_key(const dem::HeightGrid& terrain, const dem::HeightGrid& detachment,
                                 const std::vector<std::uint8_t>& release_mask, const std::string& crs_wkt,
                                 const mesh::PackingOptions& options) {
   Fnv1a h;
   h.text(TALUS_VERSION);
+  h.text(std::string(engine_fingerprint()));
   h.text(crs_wkt);
   hash_grid(h, terrain);
   hash_grid(h, detachment);
@@ -125,6 +129,7 @@ std::uint64_t mesh_cache_key(const dem::HeightGrid& surface, const std::vector<s
                              double vertical_tolerance, std::int64_t max_triangle_count) {
   Fnv1a h;
   h.text(TALUS_VERSION);
+  h.text(std::string(engine_fingerprint()));
   h.text("sliding surface mesh");
   hash_grid(h, surface);
   h.value(keep_full_resolution.size());

@@ -2,7 +2,10 @@
 // meshes. Packing is the costly stage before a run-out, meshing the next, and
 // scenarios that differ only in run-out parameters (friction, damping,
 // duration, ...) start from the same mesh and settled balls. Each key is a
-// hash of what the stage depends on, plus the Talus version: for the packing
+// hash of what the stage depends on, plus the Talus version and the engine
+// fingerprint (a hash of the dem/ and mesh/ code and of the build settings,
+// scripts/engine-fingerprint.cmake: a packing settled by another engine
+// differs in its last bits, so it is not reused by this one): for the packing
 // the ingested grids (terrain, detachment, release mask, their geometry and
 // CRS) and the packing options, so a changed DTM, release area or radius
 // re-packs; for the mesh the sliding-surface grid, the cells kept at full
@@ -18,9 +21,13 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace talus::pipeline {
+
+// This build's engine fingerprint: 64 hex digits of SHA-256.
+std::string_view engine_fingerprint();
 
 // FNV-1a 64-bit hash of the packing's inputs.
 std::uint64_t release_cache_key(const dem::HeightGrid& terrain, const dem::HeightGrid& detachment,

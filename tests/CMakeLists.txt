@@ -81,3 +81,6 @@ endforeach()
 add_test(NAME "checks: stage dependency rules" COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/checks/stage_dependencies.cmake)
 set_tests_properties("checks: stage dependency rules" PROPERTIES LABELS fast)
+add_test(NAME "checks: engine fingerprint" COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+         -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/engine_fingerprint_check -P ${CMAKE_CURRENT_SOURCE_DIR}/checks/engine_fingerprint.cmake)
+set_tests_properties("checks: engine fingerprint" PROPERTIES LABELS fast)

@@ -1,7 +1,10 @@
 // The built `talus` executable: exit codes (0 success, 2 bad input, CLI11
-// parse errors included), messages with position and suggestion, --version,
+// parse errors included), messages with position and suggestion, --version
+// (with the engine fingerprint of the stage cache's keys),
 // --help, `talus run` writing resolved_config.toml, and `talus report`.
 #include "test_support.hpp"
+
+#include "pipeline/release_cache.hpp"
 
 #include <catch2/catch_test_macros.hpp>
 
@@ -19,10 +22,13 @@ bool contains(const std::string& text, const std::string& part) { return text.fi
 
 }  // namespace
 
-TEST_CASE("talus --version prints the version", "[fast]") {
+TEST_CASE("talus --version prints the version and the engine fingerprint", "[fast]") {
+  const std::string fingerprint(talus::pipeline::engine_fingerprint());
+  CHECK(fingerprint.size() == 64);
+  CHECK(fingerprint.find_first_not_of("0123456789abcdef") == std::string::npos);
   const auto result = run_talus("--version");
   CHECK(result.exit_code == 0);
-  CHECK(result.output == "talus " TALUS_VERSION "\n");
+  CHECK(result.output == "talus " TALUS_VERSION " (engine " + fingerprint.substr(0, 12) + ")\n");
 }
 
 TEST_CASE("every subcommand has --help", "[fast]") {
