@@ -64,11 +64,27 @@ done
 # The packer stays covered under the sanitizers by the smaller packing tests
 # ("deterministic for a seed", "explicit radii", "bad options"), the terrain
 # runs of test_pipeline and the bad input more_balls_than_fit.
+# Three more, left out on 2026-12-14, when the sanitized fast tests had grown
+# to 836 s of CPU (7.1 min of CI, which then took 28.5 min on a fresh
+# machine); each compares two long runs whose code paths other sanitized
+# tests run:
+#  - SIGKILL and resume, 72 s: two 20 s runs of the terrain scene; the
+#    periodic checkpoint and the resume stay covered by the SIGTERM test
+#    ("interrupted by SIGTERM and resumed", 10 s) and the resume tests;
+#  - sleepers and bonds through the spatial sort, 53 s: sorted against
+#    unsorted runs of 10^4 steps; the sort's remap of the sleep and bond
+#    columns stays covered by the allocation tests that sort a sleeping heap
+#    and every contact law with bonds;
+#  - gravity folded into the force reset, 43 s: two 300-ball heaps side by
+#    side for 3,000 steps, sleeping and not; every dynamic test folds gravity.
 # The [slow] tests (10^5-step piles, the demo) are left out by the label.
 slow_under_sanitizers=(
   "mesh: packing a box-shaped pit: dense, no overlap, mass conserved"
   "mesh: packing a wedge between two tilted planes"
   "dem: a pile of 300 balls on a mesh floor settles and stays put (2.5e4 steps)"
+  "pipeline: a run killed with SIGKILL resumes from its last periodic checkpoint to the uninterrupted result"
+  "dem: sleepers and bonds follow their balls through the spatial sort"
+  "dem: gravity folded into the force reset moves the balls as gravity added after the contacts"
 )
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=None \
