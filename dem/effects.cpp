@@ -100,29 +100,38 @@ class RollingResistanceBySag final : public Effect {
                                   " m): Eq. 14 of Poisel & Preh needs r_rr - 2/5 r > 0");
   }
   void after_integration(Particles& p, const ContactModel& contacts, const ActiveBalls& balls, double dt) override {
-    const WallContactTable& table = contacts.wall_contacts();
-    if (spin_loss_per_force_.size() != p.size()) compute_spin_loss_per_force(p);
-    // Only the balls that can reach a wall, when the table lists them (a superset of the awake balls
-    // with wall contacts: a sleeper's spin is zero, and this leaves it so), or the awake balls when
-    // they are fewer (once most of the mass sleeps on the wall: the others have no wall contact).
-    // Either way the same balls change, in the same order.
-    const bool visit_reachable = table.reachable_listed && !(balls.listed && balls.count < table.reachable.size());
-    const ActiveBalls visited = visit_reachable ? ActiveBalls{table.reachable.data(), table.reachable.size()} : balls;
+    const ActiveBalls visited = *begin_after_integration(p, contacts, balls);
     double dissipated = 0.0;
     // A team as for a loop over all the balls, each thread visiting the listed balls of its own ball
     // block: the spins stay in the cache of the core whose half-steps work on them. (Split by the
     // list, or on one thread when the list is short, the other core's first half-step took 1.4
-    // times as long, fetching the spins back: bench/RESULTS.md, issue 8, session 7.)
+    // times as long, fetching the spins back: bench/RESULTS.md, issue 8, session 7.) The engine
+    // runs the same split inside its second half-kick's team where it can (Effect).
     const int threads = thread_count_for(p.size());
 #pragma omp parallel reduction(+ : dissipated) num_threads(threads)
     {
       const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
       const auto [begin, end] = visited.listed ? listed_ball_block(visited.listed, visited.count, p.size(), thread, team)
                                                : ball_block(visited.count, thread, team);
-      dissipated = slow_spins(p, table, visited, begin, end, dt);
+      dissipated = after_integration_range(p, contacts, visited, begin, end, dt);
     }
-    dissipated_ += dissipated;
+    end_after_integration(dissipated);
   }
+  // Only the balls that can reach a wall, when the table lists them (a superset of the awake balls
+  // with wall contacts: a sleeper's spin is zero, and this leaves it so), or the awake balls when
+  // they are fewer (once most of the mass sleeps on the wall: the others have no wall contact).
+  // Either way the same balls change, in the same order.
+  std::optional<ActiveBalls> begin_after_integration(Particles& p, const ContactModel& contacts, const ActiveBalls& balls) override {
+    const WallContactTable& table = contacts.wall_contacts();
+    if (spin_loss_per_force_.size() != p.size()) compute_spin_loss_per_force(p);
+    const bool visit_reachable = table.reachable_listed && !(balls.listed && balls.count < table.reachable.size());
+    return visit_reachable ? ActiveBalls{table.reachable.data(), table.reachable.size()} : balls;
+  }
+  double after_integration_range(Particles& p, const ContactModel& contacts, const ActiveBalls& visited, std::size_t begin,
+                                 std::size_t end, double dt) override {
+    return slow_spins(p, contacts.wall_contacts(), visited, begin, end, dt);
+  }
+  void end_after_integration(double summed) override { dissipated_ += summed; }
   const std::vector<std::int32_t>* after_integration_balls(const ContactModel& contacts) const override {
     const WallContactTable& table = contacts.wall_contacts();
     return table.reachable_listed ? &table.reachable : nullptr;

@@ -59,6 +59,23 @@ class Effect {
   // any ball. With a list, run_steps can leave the other balls' second half-kick to the next step.
   // The list stays valid until the next force computation.
   virtual const std::vector<std::int32_t>* after_integration_balls(const ContactModel&) const { return nullptr; }
+  // after_integration as a loop over balls that the engine can run inside the team of its second
+  // half-kick, each thread on its own ball block right after its kicks: a parallel region a step
+  // less (on the development machine's two cores a region costs about 3.7 us, a barrier 1.7 us,
+  // a step of 2,000 balls about 80 us: bench/RESULTS.md, issue 8, session 19). An effect that can
+  // returns the balls it will visit from begin_after_integration (on one thread, before the team
+  // starts; it may prepare its own columns but changes no ball), the same balls in the same order
+  // as after_integration would visit; the engine then calls after_integration_range on each thread
+  // with the entries [begin, end) of that list in the thread's ball block (listed_ball_block, or
+  // ball_block for the balls 0 .. count - 1), and end_after_integration with the sum, in thread
+  // order, of what the calls returned. after_integration_range may read and change only the
+  // visited balls of its range. std::nullopt: after_integration is called as before.
+  virtual std::optional<ActiveBalls> begin_after_integration(Particles&, const ContactModel&, const ActiveBalls&) { return std::nullopt; }
+  virtual double after_integration_range(Particles&, const ContactModel&, const ActiveBalls& /*visited*/, std::size_t /*begin*/,
+                                         std::size_t /*end*/, double /*dt*/) {
+    return 0.0;
+  }
+  virtual void end_after_integration(double /*summed*/) {}
   // At the end of the step (time in s): ids appended to `removals` are removed
   // at once, recorded as RemovedBall with removal_reason().
   virtual void after_step(const Particles&, double /*time*/, std::vector<std::int64_t>& /*removals*/) {}

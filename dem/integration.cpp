@@ -254,16 +254,20 @@ bool Simulation::first_half_step() {
   return moved || !check_moved;
 }
 
-void Simulation::second_half_step() {
-  if (sleep_) second_half_kick(sleep_->awake().data(), sleep_->awake().size(), false);
-  else second_half_kick(nullptr, particles_.size(), false);
+bool Simulation::second_half_step() {
+  if (sleep_) return second_half_kick(sleep_->awake().data(), sleep_->awake().size(), false, true);
+  return second_half_kick(nullptr, particles_.size(), false, true);
 }
 
 // The second half-kick of the balls 0 .. count - 1, or of listed[0 .. count - 1] (ascending): split
 // into equal blocks of the list (the awake balls) or, by_ball_block, by the threads' ball blocks
 // (an effect's listed balls, each thread on those of its own block, where the after-integration
-// effects that work on them will visit them).
-void Simulation::second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block) {
+// effects that work on them will visit them). With with_effects, the after-integration effects run
+// in the same team when each can (Effect::begin_after_integration) and the team is the one they
+// would get (a loop over all the balls): each thread on the balls of its own ball block after its
+// kicks, once every kick is done where the kicks were split by the list instead. Returns whether
+// they ran; the same balls change in the same order as when run after the kick, bit for bit.
+bool Simulation::second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block, bool with_effects) {
   const std::size_t n = particles_.size();
   const double half = 0.5 * dt_;
   double* v = components(particles_.velocity);
@@ -272,15 +276,49 @@ void Simulation::second_half_kick(const std::int32_t* listed, std::size_t count,
   const double* t = components(particles_.torque);
   const double* inverse_mass = particles_.inverse_mass.data();
   const double* inverse_inertia = particles_.inverse_inertia.data();
+  const int threads = thread_count_for(by_ball_block ? n : count);
+  const std::size_t effects = with_effects && threads == thread_count_for(n) ? begin_effects_in_kick_team(threads) : 0;
+  const bool wait_for_kicks = effects > 0 && listed != nullptr && !by_ball_block;  // kicks split by the list, not by ball blocks
   bool finite = true;
-#pragma omp parallel reduction(&& : finite) num_threads(thread_count_for(by_ball_block ? n : count))
+#pragma omp parallel reduction(&& : finite) num_threads(threads)
   {
     const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
     const auto [begin, end] = by_ball_block ? listed_ball_block(listed, count, n, thread, team) : thread_block(count);
     finite = std::isfinite(listed ? kick<true>(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia, listed)
                                   : kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
+    if (wait_for_kicks) {
+#pragma omp barrier
+    }
+    for (std::size_t e = 0; e < effects; ++e) {
+      const ActiveBalls& visited = effect_visits_[e];
+      const auto [first, last] = visited.listed ? listed_ball_block(visited.listed, visited.count, n, thread, team)
+                                                : ball_block(visited.count, thread, team);
+      effect_sums_[e * team + thread] =
+          after_integration_effects_[e]->after_integration_range(particles_, *contacts_, visited, first, last, dt_);
+    }
   }
   if (!finite) report_non_finite();
+  if (effects > 0) ++totals_.effects_in_kick_team;
+  for (std::size_t e = 0; e < effects; ++e) {
+    double summed = 0.0;  // in thread order, as an OpenMP reduction into 0 on one or two threads
+    for (int thread = 0; thread < threads; ++thread) summed += effect_sums_[e * static_cast<std::size_t>(threads) + static_cast<std::size_t>(thread)];
+    after_integration_effects_[e]->end_after_integration(summed);
+  }
+  return effects > 0 || after_integration_effects_.empty();
+}
+
+// The after-integration effects' visited balls for a kick team of `threads`, or 0 when some
+// effect cannot run inside the team (then none does).
+std::size_t Simulation::begin_effects_in_kick_team(int threads) {
+  const ActiveBalls balls = active_balls();
+  effect_visits_.clear();
+  for (Effect* effect : after_integration_effects_) {
+    const std::optional<ActiveBalls> visited = effect->begin_after_integration(particles_, *contacts_, balls);
+    if (!visited) return 0;
+    effect_visits_.push_back(*visited);
+  }
+  effect_sums_.resize(effect_visits_.size() * static_cast<std::size_t>(threads));
+  return effect_visits_.size();
 }
 
 void Simulation::report_non_finite() const {

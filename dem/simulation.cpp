@@ -126,12 +126,9 @@ void Simulation::advance(bool measure_energy, bool next_step_follows) {
   compute_forces(dt_, measure_energy);
   if (next_step_follows && defer_second_half_kick()) {
     ++totals_.fused_half_kicks;
-  } else {
-    second_half_step();
-    if (!after_integration_effects_.empty()) {
-      const ActiveBalls balls = active_balls();
-      for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
-    }
+  } else if (!second_half_step()) {
+    const ActiveBalls balls = active_balls();
+    for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
   }
   ++steps_;
   totals_.particle_steps += static_cast<double>(particles_.size());
@@ -170,8 +167,7 @@ bool Simulation::defer_second_half_kick() {
     if (balls == nullptr || (listed != nullptr && balls != listed)) return false;
     listed = balls;
   }
-  if (listed) {
-    second_half_kick(listed->data(), listed->size(), true);
+  if (listed && !second_half_kick(listed->data(), listed->size(), true, true)) {
     const ActiveBalls balls = active_balls();
     for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
   }

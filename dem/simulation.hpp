@@ -102,6 +102,7 @@ class Simulation {
   struct StepTotals {
     double particle_steps = 0, ball_ball_contacts = 0, ball_wall_contacts = 0, listed_pairs = 0;
     std::uint64_t fused_half_kicks = 0;  // steps whose second half-kick run_steps left to the next step's first half-step
+    std::uint64_t effects_in_kick_team = 0;  // steps whose after-integration effects ran in the second half-kick's team
   };
   const StepTotals& step_totals() const { return totals_; }
   // Wall contacts left out over the run because a ball touched more patches than it has slots for.
@@ -128,9 +129,12 @@ class Simulation {
   void compute_forces(double dt, bool measure_energy);
   void advance(bool measure_energy, bool next_step_follows);  // one step; the second argument: run_steps' next step comes at once
   bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
-  void second_half_step();
+  bool second_half_step();  // true when the after-integration effects ran in its team (or there are none)
   bool defer_second_half_kick();  // true when the step's second half-kick is left to the next first half-step
-  void second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block);  // of those balls alone (dem/integration.cpp)
+  // Of those balls alone, with the after-integration effects in the same team where they can
+  // (with_effects; returns whether they ran, dem/integration.cpp).
+  bool second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block, bool with_effects);
+  std::size_t begin_effects_in_kick_team(int threads);
   void rebuild();
   void repartition_pairs();  // after sleep or wake events (sleeping only)
   std::span<const BallLinks> ball_links();  // the effects' links (bonds), gathered for the sleep control
@@ -150,6 +154,8 @@ class Simulation {
   std::vector<std::unique_ptr<Effect>> effects_;
   std::vector<Effect*> body_force_effects_, force_modifier_effects_, after_integration_effects_, after_step_effects_,
       pair_force_effects_;
+  std::vector<ActiveBalls> effect_visits_;  // the after-integration effects' balls, when run in the kick's team
+  std::vector<double> effect_sums_;         // and what each thread's range returned, effect by effect
   SimulationSettings settings_;
   NeighbourSearch search_;
   std::unique_ptr<SleepControl> sleep_;  // only when settings_.sleep is given

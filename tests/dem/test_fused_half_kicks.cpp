@@ -8,7 +8,8 @@
 // steps), on one and two threads; and that where something reads the state
 // between steps (sleeping, an after-step effect, an after-integration effect on
 // every ball), or the balls are fewer than the fusing threshold, nothing is
-// fused and the runs still agree.
+// fused and the runs still agree. And that the after-integration effects run in the second
+// half-kick's team (Effect::begin_after_integration) change the balls exactly as when run after it.
 #include "test_hard_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -40,14 +41,37 @@ class SpeedRecorder final : public Effect {
   double speeds = 0.0;  // m/s, summed over balls and steps
 };
 
+// Rolling resistance run apart from the second half-kick, as before it could run in the kick's
+// team: the effect with everything forwarded but begin_after_integration, so the engine calls its
+// after_integration after the kick.
+class RollingResistanceApart final : public Effect {
+ public:
+  explicit RollingResistanceApart(std::unique_ptr<Effect> inner) : inner_(std::move(inner)) {}
+  std::string name() const override { return inner_->name(); }
+  unsigned hooks() const override { return inner_->hooks(); }
+  void check(const Particles& p) const override { inner_->check(p); }
+  void after_integration(Particles& p, const ContactModel& contacts, const ActiveBalls& balls, double dt) override {
+    inner_->after_integration(p, contacts, balls, dt);
+  }
+  const std::vector<std::int32_t>* after_integration_balls(const ContactModel& contacts) const override {
+    return inner_->after_integration_balls(contacts);
+  }
+  double dissipated_energy() const override { return inner_->dissipated_energy(); }
+  void on_permute(const std::vector<std::int32_t>& kept) override { inner_->on_permute(kept); }
+
+ private:
+  std::unique_ptr<Effect> inner_;
+};
+
 // What the scene has besides the heap: nothing, or something that reads the state between steps,
-// or the engine's default fusing threshold (65,536 balls, far above the heap's).
-enum class Extra { none, sleeping, spin_drag, speed_recorder, default_threshold };
+// or the engine's default fusing threshold (65,536 balls, far above the heap's); or (the last two)
+// nothing or sleeping, with rolling resistance run apart from the second half-kick.
+enum class Extra { none, sleeping, spin_drag, speed_recorder, default_threshold, rolling_apart, sleeping_rolling_apart };
 
 // A loose heap of `balls` balls over a triangulated floor in a box of planes, with damping and
 // rolling resistance by sag; its top layer thrown upwards out of the domain (removals), the balls
 // sorted every third rebuild (permutations).
-Simulation heap(std::size_t balls, int threads, Extra extra) {
+Simulation heap(std::size_t balls, int threads, Extra extra, const SleepSettings& sleep = SleepSettings{0.2, 0.05, 0.3}) {
   std::mt19937 random(11);
   std::uniform_real_distribution<double> radius(0.3, 0.5), jitter(-0.1, 0.1);
   const int per_side = 12;
@@ -69,14 +93,17 @@ Simulation heap(std::size_t balls, int threads, Extra extra) {
   settings.sort_interval = 3;
   if (extra != Extra::default_threshold) settings.fused_half_kick_minimum_balls = 0;  // fused at any size
   settings.domain = Box{Vector3(-1, -1, -1), Vector3(side + 1, side + 1, 0.6 + spacing * static_cast<double>(top_layer) + 3.0)};
-  if (extra == Extra::sleeping) settings.sleep = SleepSettings{0.2, 0.05, 0.3};
+  if (extra == Extra::sleeping || extra == Extra::sleeping_rolling_apart) settings.sleep = sleep;
   ContactSetup setup = linear_setup(1e7);
   setup.viscous_damping = true;
   setup.ball_ball.normal_damping_ratio = 0.2;
   setup.ball_wall.normal_damping_ratio = 0.2;
   EffectParameters sag;
   sag.numbers["sag"] = 0.01;
-  std::vector<std::unique_ptr<Effect>> effects = effects_of(gravity(), make_effect("rolling_resistance", sag));
+  std::unique_ptr<Effect> rolling = make_effect("rolling_resistance", sag);
+  if (extra == Extra::rolling_apart || extra == Extra::sleeping_rolling_apart)
+    rolling = std::make_unique<RollingResistanceApart>(std::move(rolling));
+  std::vector<std::unique_ptr<Effect>> effects = effects_of(gravity(), std::move(rolling));
   if (extra == Extra::spin_drag) effects.push_back(std::make_unique<SpinDrag>());
   if (extra == Extra::speed_recorder) effects.push_back(std::make_unique<SpeedRecorder>());
   return Simulation(std::move(particles), std::move(walls), setup, std::move(effects), settings);
@@ -142,6 +169,84 @@ TEST_CASE("run_steps fuses nothing where the velocities are read between steps o
       const auto* seen_plain = dynamic_cast<const SpeedRecorder*>(plain.find_effect("speed_recorder"));
       REQUIRE(seen_fused->speeds == seen_plain->speeds);
       CHECK(seen_fused->speeds > 0.0);
+    }
+  }
+}
+
+// Two layers of 1,600 balls side by side on a triangulated floor, with rolling resistance by sag:
+// the first (ball indices 0 .. 1599) at rest, asleep after about 0.2 s, the second sliding then
+// rolling at about 2 m/s, away from the first. With the first asleep, the kick splits the awake
+// list (the second layer) in two halves, and the effect's ball blocks give the whole second
+// layer to thread 1: the effect must wait for thread 0's kicks. Rolling resistance run in the
+// kick's team or, `apart`, after the kick.
+Simulation resting_and_rolling_layers(int threads, bool apart) {
+  Particles particles;
+  const double radius = 0.4, spacing = 0.82, side = 40 * spacing;
+  for (const double start : {0.0, side + 4.0})
+    for (int i = 0; i < 40; ++i)
+      for (int j = 0; j < 40; ++j)
+        particles.add(ball({start + spacing * (i + 0.5), spacing * (j + 0.5), radius}, radius, Vector3(start > 0.0 ? 2.0 : 0.0, 0.0, 0.0)));
+  SimulationSettings settings;
+  settings.threads = threads;
+  settings.skin = 0.2;
+  settings.sleep = SleepSettings{0.05, 0.05, 0.1};
+  ContactSetup setup = linear_setup(1e7);
+  setup.viscous_damping = true;
+  setup.ball_ball.normal_damping_ratio = 0.3;
+  setup.ball_wall.normal_damping_ratio = 0.3;
+  EffectParameters sag;
+  sag.numbers["sag"] = 0.01;
+  std::unique_ptr<Effect> rolling = make_effect("rolling_resistance", sag);
+  if (apart) rolling = std::make_unique<RollingResistanceApart>(std::move(rolling));
+  const double cell = (side + 4.0) / 8;
+  return Simulation(std::move(particles), {make_mesh_wall("floor", mixed_diagonal_grid(20, 8, cell, 3))}, setup,
+                    effects_of(gravity(), std::move(rolling)), settings);
+}
+
+TEST_CASE("after-integration effects run in the second half-kick's team change the balls as run after it, bit for bit",
+          "[fast][integration][effects]") {
+  ThreadCountGuard guard;
+  SECTION("all balls awake: the kick split by ball blocks, as the effect visits them") {
+    // 2,500 balls: teams of two for the kick and for the effect (from 1,024 balls). step() kicks
+    // all balls; run_steps only the effect's balls, by ball blocks too.
+    for (const auto [threads, run_steps] : {std::pair{1, false}, std::pair{2, false}, std::pair{2, true}}) {
+      INFO(threads << " thread(s), run_steps " << run_steps);
+      Simulation in_team = heap(2500, threads, Extra::none);
+      Simulation apart = heap(2500, threads, Extra::rolling_apart);
+      for (int block = 0; block < 8; ++block) {  // 0.35 s: the heap lands and rolls on the floor
+        for (Simulation* simulation : {&in_team, &apart}) {
+          if (run_steps) simulation->run_steps(40);
+          else for (int s = 0; s < 40; ++s) simulation->step();
+        }
+        require_same_state(in_team, apart);
+      }
+      CHECK(apart.step_totals().effects_in_kick_team == 0);
+      CHECK(in_team.step_totals().effects_in_kick_team == in_team.step_count());
+      if (run_steps) CHECK(in_team.step_totals().fused_half_kicks > 0);
+      CHECK(in_team.last_step_tally().ball_wall_contacts > 20);
+      CHECK(in_team.energy().dissipated.at("rolling_resistance") > 0.0);
+    }
+  }
+  SECTION("half the balls asleep: the kick split by the awake list, the effect by ball blocks after every kick") {
+    // (Without the wait, thread 1 slows spins that thread 0 has not kicked yet, a race: the states
+    // parted in 2 of 3 runs with the barrier taken out.)
+    for (const int threads : {1, 2}) {
+      INFO(threads << " thread(s)");
+      Simulation in_team = resting_and_rolling_layers(threads, false);
+      Simulation apart = resting_and_rolling_layers(threads, true);
+      std::uint64_t in_team_while_half_asleep = 0;
+      for (int block = 0; block < 14; ++block) {  // 0.6 s: the resting layer sleeps, the other rolls
+        const std::uint64_t before = in_team.step_totals().effects_in_kick_team;
+        for (Simulation* simulation : {&in_team, &apart})
+          for (int s = 0; s < 40; ++s) simulation->step();
+        require_same_state(in_team, apart);
+        const std::size_t asleep = in_team.sleep_control()->asleep_count();
+        if (asleep >= 1000 && in_team.particles().size() - asleep >= 1024)
+          in_team_while_half_asleep += in_team.step_totals().effects_in_kick_team - before;
+      }
+      CHECK(apart.step_totals().effects_in_kick_team == 0);
+      CHECK(in_team_while_half_asleep >= 100);  // steps with half the balls asleep and two threads (200 measured)
+      CHECK(in_team.energy().dissipated.at("rolling_resistance") > 0.0);
     }
   }
 }
