@@ -293,7 +293,7 @@ bool Simulation::second_half_kick(const std::int32_t* listed, std::size_t count,
       const ActiveBalls& visited = effect_visits_[e];
       const auto [first, last] = visited.listed ? listed_ball_block(visited.listed, visited.count, n, thread, team)
                                                 : ball_block(visited.count, thread, team);
-      effect_sums_[e * team + thread] =
+      effect_sums_[e * static_cast<std::size_t>(threads) + thread] =
           after_integration_effects_[e]->after_integration_range(particles_, *contacts_, visited, first, last, dt_);
     }
   }
@@ -317,7 +317,8 @@ std::size_t Simulation::begin_effects_in_kick_team(int threads) {
     if (!visited) return 0;
     effect_visits_.push_back(*visited);
   }
-  effect_sums_.resize(effect_visits_.size() * static_cast<std::size_t>(threads));
+  // A thread the team does not get (OpenMP may give fewer than asked) adds nothing.
+  effect_sums_.assign(effect_visits_.size() * static_cast<std::size_t>(threads), 0.0);
   return effect_visits_.size();
 }
 

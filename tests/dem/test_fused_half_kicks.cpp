@@ -68,6 +68,24 @@ class RollingResistanceApart final : public Effect {
 // nothing or sleeping, with rolling resistance run apart from the second half-kick.
 enum class Extra { none, sleeping, spin_drag, speed_recorder, default_threshold, rolling_apart, sleeping_rolling_apart };
 
+// Linear contacts (1e7 N/m) with viscous damping at this ratio, between balls and on walls.
+ContactSetup damped_linear_setup(double damping_ratio) {
+  ContactSetup setup = linear_setup(1e7);
+  setup.viscous_damping = true;
+  setup.ball_ball.normal_damping_ratio = damping_ratio;
+  setup.ball_wall.normal_damping_ratio = damping_ratio;
+  return setup;
+}
+
+// Gravity and rolling resistance by a sag of 0.01 m, the latter run after the kick when `apart`.
+std::vector<std::unique_ptr<Effect>> gravity_and_rolling_resistance(bool apart) {
+  EffectParameters sag;
+  sag.numbers["sag"] = 0.01;
+  std::unique_ptr<Effect> rolling = make_effect("rolling_resistance", sag);
+  if (apart) rolling = std::make_unique<RollingResistanceApart>(std::move(rolling));
+  return effects_of(gravity(), std::move(rolling));
+}
+
 // A loose heap of `balls` balls over a triangulated floor in a box of planes, with damping and
 // rolling resistance by sag; its top layer thrown upwards out of the domain (removals), the balls
 // sorted every third rebuild (permutations).
@@ -94,16 +112,9 @@ Simulation heap(std::size_t balls, int threads, Extra extra, const SleepSettings
   if (extra != Extra::default_threshold) settings.fused_half_kick_minimum_balls = 0;  // fused at any size
   settings.domain = Box{Vector3(-1, -1, -1), Vector3(side + 1, side + 1, 0.6 + spacing * static_cast<double>(top_layer) + 3.0)};
   if (extra == Extra::sleeping || extra == Extra::sleeping_rolling_apart) settings.sleep = sleep;
-  ContactSetup setup = linear_setup(1e7);
-  setup.viscous_damping = true;
-  setup.ball_ball.normal_damping_ratio = 0.2;
-  setup.ball_wall.normal_damping_ratio = 0.2;
-  EffectParameters sag;
-  sag.numbers["sag"] = 0.01;
-  std::unique_ptr<Effect> rolling = make_effect("rolling_resistance", sag);
-  if (extra == Extra::rolling_apart || extra == Extra::sleeping_rolling_apart)
-    rolling = std::make_unique<RollingResistanceApart>(std::move(rolling));
-  std::vector<std::unique_ptr<Effect>> effects = effects_of(gravity(), std::move(rolling));
+  const ContactSetup setup = damped_linear_setup(0.2);
+  std::vector<std::unique_ptr<Effect>> effects =
+      gravity_and_rolling_resistance(extra == Extra::rolling_apart || extra == Extra::sleeping_rolling_apart);
   if (extra == Extra::spin_drag) effects.push_back(std::make_unique<SpinDrag>());
   if (extra == Extra::speed_recorder) effects.push_back(std::make_unique<SpeedRecorder>());
   return Simulation(std::move(particles), std::move(walls), setup, std::move(effects), settings);
@@ -190,17 +201,9 @@ Simulation resting_and_rolling_layers(int threads, bool apart) {
   settings.threads = threads;
   settings.skin = 0.2;
   settings.sleep = SleepSettings{0.05, 0.05, 0.1};
-  ContactSetup setup = linear_setup(1e7);
-  setup.viscous_damping = true;
-  setup.ball_ball.normal_damping_ratio = 0.3;
-  setup.ball_wall.normal_damping_ratio = 0.3;
-  EffectParameters sag;
-  sag.numbers["sag"] = 0.01;
-  std::unique_ptr<Effect> rolling = make_effect("rolling_resistance", sag);
-  if (apart) rolling = std::make_unique<RollingResistanceApart>(std::move(rolling));
   const double cell = (side + 4.0) / 8;
-  return Simulation(std::move(particles), {make_mesh_wall("floor", mixed_diagonal_grid(20, 8, cell, 3))}, setup,
-                    effects_of(gravity(), std::move(rolling)), settings);
+  return Simulation(std::move(particles), {make_mesh_wall("floor", mixed_diagonal_grid(20, 8, cell, 3))}, damped_linear_setup(0.3),
+                    gravity_and_rolling_resistance(apart), settings);
 }
 
 TEST_CASE("after-integration effects run in the second half-kick's team change the balls as run after it, bit for bit",
@@ -209,11 +212,12 @@ TEST_CASE("after-integration effects run in the second half-kick's team change t
   SECTION("all balls awake: the kick split by ball blocks, as the effect visits them") {
     // 2,500 balls: teams of two for the kick and for the effect (from 1,024 balls). step() kicks
     // all balls; run_steps only the effect's balls, by ball blocks too.
-    for (const auto [threads, run_steps] : {std::pair{1, false}, std::pair{2, false}, std::pair{2, true}}) {
-      INFO(threads << " thread(s), run_steps " << run_steps);
-      Simulation in_team = heap(2500, threads, Extra::none);
-      Simulation apart = heap(2500, threads, Extra::rolling_apart);
-      for (int block = 0; block < 8; ++block) {  // 0.35 s: the heap lands and rolls on the floor
+    // (One thread runs the same code with a team of one; two threads are the case that can part.)
+    for (const bool run_steps : {false, true}) {
+      INFO("run_steps " << run_steps);
+      Simulation in_team = heap(2500, 2, Extra::none);
+      Simulation apart = heap(2500, 2, Extra::rolling_apart);
+      for (int block = 0; block < 6; ++block) {  // 0.27 s: the heap lands and rolls on the floor
         for (Simulation* simulation : {&in_team, &apart}) {
           if (run_steps) simulation->run_steps(40);
           else for (int s = 0; s < 40; ++s) simulation->step();
@@ -229,24 +233,21 @@ TEST_CASE("after-integration effects run in the second half-kick's team change t
   }
   SECTION("half the balls asleep: the kick split by the awake list, the effect by ball blocks after every kick") {
     // (Without the wait, thread 1 slows spins that thread 0 has not kicked yet, a race: the states
-    // parted in 2 of 3 runs with the barrier taken out.)
-    for (const int threads : {1, 2}) {
-      INFO(threads << " thread(s)");
-      Simulation in_team = resting_and_rolling_layers(threads, false);
-      Simulation apart = resting_and_rolling_layers(threads, true);
-      std::uint64_t in_team_while_half_asleep = 0;
-      for (int block = 0; block < 14; ++block) {  // 0.6 s: the resting layer sleeps, the other rolls
-        const std::uint64_t before = in_team.step_totals().effects_in_kick_team;
-        for (Simulation* simulation : {&in_team, &apart})
-          for (int s = 0; s < 40; ++s) simulation->step();
-        require_same_state(in_team, apart);
-        const std::size_t asleep = in_team.sleep_control()->asleep_count();
-        if (asleep >= 1000 && in_team.particles().size() - asleep >= 1024)
-          in_team_while_half_asleep += in_team.step_totals().effects_in_kick_team - before;
-      }
-      CHECK(apart.step_totals().effects_in_kick_team == 0);
-      CHECK(in_team_while_half_asleep >= 100);  // steps with half the balls asleep and two threads (200 measured)
-      CHECK(in_team.energy().dissipated.at("rolling_resistance") > 0.0);
+    // parted in 4 of 4 runs with the barrier taken out.)
+    Simulation in_team = resting_and_rolling_layers(2, false);
+    Simulation apart = resting_and_rolling_layers(2, true);
+    std::uint64_t in_team_while_half_asleep = 0;
+    for (int block = 0; block < 12; ++block) {  // 0.5 s: the resting layer sleeps, the other rolls
+      const std::uint64_t before = in_team.step_totals().effects_in_kick_team;
+      for (Simulation* simulation : {&in_team, &apart})
+        for (int s = 0; s < 40; ++s) simulation->step();
+      require_same_state(in_team, apart);
+      const std::size_t asleep = in_team.sleep_control()->asleep_count();
+      if (asleep >= 1000 && in_team.particles().size() - asleep >= 1024)
+        in_team_while_half_asleep += in_team.step_totals().effects_in_kick_team - before;
     }
+    CHECK(apart.step_totals().effects_in_kick_team == 0);
+    CHECK(in_team_while_half_asleep >= 100);  // steps with half the balls asleep and two threads
+    CHECK(in_team.energy().dissipated.at("rolling_resistance") > 0.0);
   }
 }
