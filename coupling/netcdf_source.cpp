@@ -189,6 +189,7 @@ void put_global_attributes(NcFile& file, const EntrySource& source, const Source
   file.putAtt("scenario", metadata.scenario);
   file.putAtt("config_hash", metadata.config_hash);
   file.putAtt("talus_version", metadata.talus_version);
+  if (!metadata.engine_fingerprint.empty()) file.putAtt("talus_engine_fingerprint", metadata.engine_fingerprint);
   file.putAtt("water_level", netCDF::ncDouble, metadata.water_level);
   file.putAtt("water_level_units", "m");
   file.putAtt("entry_rule", metadata.entry_rule);

@@ -30,6 +30,7 @@ struct SourceMetadata {
   std::string scenario;             // scene name
   std::string config_hash;          // of the resolved configuration, hex
   std::string talus_version;
+  std::string engine_fingerprint;   // of the engine build that ran (64 hex digits); empty: not known
   std::string crs_wkt;              // the grid's CRS, WKT2 from the ingest stage (GDAL)
   std::string crs_name;             // e.g. "WGS 84 / UTM zone 33N"
   std::string grid_mapping_name;    // CF-1.8 name of the projection ("transverse_mercator"); empty: WKT only

@@ -32,6 +32,9 @@ add_custom_command(
   COMMENT "Fingerprinting the engine and mesher for the stage cache"
   VERBATIM)
 target_sources(talus_pipeline PRIVATE ${fingerprint_stamp})
+# The one file that reads the generated header: compiled on its own (outside the batched
+# build's unity files), so a change to the engine recompiles it alone.
+set_source_files_properties(build_identity.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 target_include_directories(talus_pipeline PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(talus_pipeline
   PUBLIC talus_dem talus_ingest talus_mesh talus_coupling talus_bench

@@ -50,6 +50,7 @@ RunOutcome read_run_outcome(const std::filesystem::path& run_directory) {
   outcome.entered_mass_kg = figure(summary, "entered_mass_kg");
   for (const auto& [key, value] : summary.values)
     if (key == "stop_reason") outcome.stop_reason = value;
+    else if (key == "engine_fingerprint") outcome.engine_fingerprint = value;
   const auto series = run_directory / "water_entry_series.csv";
   if (std::filesystem::exists(series)) {
     const report::CsvTable table = report::read_csv_table(series, {"time_s", "cumulative_mass_kg"});

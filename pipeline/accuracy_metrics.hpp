@@ -26,6 +26,7 @@ struct RunOutcome {
   double travel_angle_deg = 0.0;    // travel_angle_mass_centre_deg
   double entered_mass_kg = 0.0;
   std::string stop_reason;
+  std::string engine_fingerprint;  // of the build that ran it (summary.json); empty: not recorded (before it was)
   std::vector<double> entry_times_s, entered_mass_series_kg;  // water_entry_series.csv (empty without water)
 };
 

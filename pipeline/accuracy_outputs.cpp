@@ -29,6 +29,7 @@ Json outcome_json(const RunOutcome& o) {
   return Json{{"wall_time_s", number(o.wall_seconds)},           {"steps", number(o.steps)},
               {"time_step_s", number(o.time_step_s)},           {"ball_count", number(o.ball_count)},
               {"total_mass_kg", number(o.total_mass_kg)},       {"stop_reason", o.stop_reason},
+              {"engine_fingerprint", o.engine_fingerprint},
               {"first_entry_time_s", number(o.first_entry_time_s)}, {"runout_duration_95_s", number(o.runout_duration_s)},
               {"travel_angle_mass_centre_deg", number(o.travel_angle_deg)}, {"entered_mass_kg", number(o.entered_mass_kg)}};
 }
@@ -64,6 +65,7 @@ std::string study_json(const StudyPlan& plan, const std::vector<KnobResult>& kno
   Json out{{"date_utc", c.date_utc},
            {"machine", c.machine},
            {"talus_version", c.talus_version},
+           {"engine_fingerprint", c.engine_fingerprint},
            {"threads_per_run", c.threads},
            {"load_average_start", c.load_average_start},
            {"load_average_end", c.load_average_end},
@@ -142,7 +144,7 @@ std::string markdown_table(const KnobResult& k) {
 
 std::string study_markdown(const StudyPlan& plan, const std::vector<KnobResult>& knobs, const StudyContext& c) {
   std::string text = fmt::format(
-      "# Accuracy–cost study\n\nScene {}{}, {} thread(s) per run; {}; talus {}; {}; load average at the start {}, at the end {}; "
+      "# Accuracy–cost study\n\nScene {}{}, {} thread(s) per run; {}; talus {} (engine {}); {}; load average at the start {}, at the end {}; "
       "{:.0f} s in all. Wall and CPU times were measured in this one session, one run at a time; the figures plot the CPU time of "
       "the whole run (set-up included), steadier than wall time on a shared machine.\n\n"
       "Differences are against each knob's reference run (the finest setting). Analytic errors are relative to the exact values "
@@ -150,16 +152,21 @@ std::string study_markdown(const StudyPlan& plan, const std::vector<KnobResult>&
       "the stopping distance under rolling resistance by sag), with the setting's time step factor, skin, stiffnesses, restitution, "
       "radius and sag.\n",
       plan.scene.filename().string(), plan.scenario ? " (scenario " + *plan.scenario + ")" : "", c.threads, c.machine, c.talus_version,
-      c.date_utc, c.load_average_start, c.load_average_end, c.total_seconds);
-  std::size_t reused = 0, runs = 0;
+      c.engine_fingerprint.substr(0, 12), c.date_utc, c.load_average_start, c.load_average_end, c.total_seconds);
+  std::size_t reused = 0, runs = 0, other_engine = 0;
   for (const auto& k : knobs)
     for (const auto& s : k.settings) {
       runs += !s.shared;
       reused += s.reused && !s.shared;
+      other_engine += s.reused && !s.shared && s.error.empty() && s.outcome.engine_fingerprint != c.engine_fingerprint;
     }
   if (reused > 0)
     text += fmt::format("\n{} of the {} runs were taken from an earlier study (--reuse-runs): their times are from then, and the "
                         "time and load averages above are this invocation's.\n", reused, runs);
+  if (other_engine > 0)
+    text += fmt::format("\n{} of the reused runs were made by another build of the engine (or one that did not record its "
+                        "fingerprint; each run's is in accuracy_study.json): their outcomes may differ from this build's in the "
+                        "last digits, and their times are that build's.\n", other_engine);
   for (const auto& k : knobs) {
     text += fmt::format("\n## {} (`{}`)\n\n", k.knob.description, k.knob.name);
     if (k.settings.empty()) {

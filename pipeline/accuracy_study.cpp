@@ -5,6 +5,7 @@
 #include "pipeline/accuracy_study.hpp"
 
 #include "dem/contact_setup.hpp"
+#include "pipeline/build_identity.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/errors.hpp"
 #include "pipeline/run.hpp"
@@ -40,6 +41,7 @@ StudyContext study_context(int threads) {
   context.date_utc = fmt::format("{:%Y-%m-%d %H:%M} UTC", fmt::gmtime(now));
   context.machine = fmt::format("{}, {} hardware threads", first_line_of("/proc/cpuinfo", "model name"), std::thread::hardware_concurrency());
   context.talus_version = TALUS_VERSION;
+  context.engine_fingerprint = engine_fingerprint();
   context.load_average_start = first_line_of("/proc/loadavg");
   context.threads = threads;
   return context;

@@ -55,6 +55,7 @@ struct KnobResult {
 // What the study ran on, recorded with its figures.
 struct StudyContext {
   std::string date_utc, machine, talus_version;
+  std::string engine_fingerprint;  // of the build that ran the study (64 hex digits)
   std::string load_average_start, load_average_end;  // /proc/loadavg
   int threads = 1;
   double total_seconds = 0.0;

@@ -111,6 +111,7 @@ void write_checkpoint(const std::filesystem::path& path, const dem::StateArchive
     Handle root(H5Gopen2(file.get(), "/", H5P_DEFAULT), H5Gclose);
     write_text_attribute(root.get(), "talus_checkpoint_config_hash", metadata.config_hash, partial);
     write_text_attribute(root.get(), "talus_version", metadata.talus_version, partial);
+    write_text_attribute(root.get(), "talus_engine_fingerprint", metadata.engine_fingerprint, partial);
     write_text_attribute(root.get(), "threads", std::to_string(metadata.threads), partial);
     write_text_attribute(root.get(), "steps", std::to_string(metadata.steps), partial);
     write_text_attribute(root.get(), "simulated_time_s", std::to_string(metadata.time), partial);
@@ -144,6 +145,10 @@ dem::StateArchive read_checkpoint(const std::filesystem::path& path, CheckpointM
   Handle root(H5Gopen2(file.get(), "/", H5P_DEFAULT), H5Gclose);
   metadata.config_hash = read_text_attribute(root.get(), "talus_checkpoint_config_hash", path);
   metadata.talus_version = read_text_attribute(root.get(), "talus_version", path);
+  // Absent from the checkpoints written before the fingerprint was recorded: empty, refused on resume.
+  metadata.engine_fingerprint = H5Aexists(root.get(), "talus_engine_fingerprint") > 0
+                                    ? read_text_attribute(root.get(), "talus_engine_fingerprint", path)
+                                    : std::string();
   metadata.threads = std::stoi(read_text_attribute(root.get(), "threads", path));
   metadata.steps = std::stoull(read_text_attribute(root.get(), "steps", path));
   metadata.time = std::stod(read_text_attribute(root.get(), "simulated_time_s", path));

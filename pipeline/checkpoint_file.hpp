@@ -19,6 +19,7 @@ namespace talus::pipeline {
 struct CheckpointMetadata {
   std::string config_hash;     // of the resolved scene: a checkpoint from another config is refused
   std::string talus_version;
+  std::string engine_fingerprint;  // of the engine build (pipeline/release_cache.hpp); empty: none recorded
   int threads = 0;             // OpenMP threads of the run (results are reproducible per thread count)
   std::uint64_t steps = 0;     // engine steps done
   double time = 0;             // s, simulated

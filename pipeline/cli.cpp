@@ -227,7 +227,7 @@ int run_command_line(int argc, char** argv) {
   try {
     setup_logging();
     // The version number and the first 12 digits of the engine fingerprint, which tell builds of one version apart.
-    app.set_version_flag("--version", fmt::format("talus {} (engine {})", TALUS_VERSION, engine_fingerprint().substr(0, 12)));
+    app.set_version_flag("--version", fmt::format("talus {} (engine {})", TALUS_VERSION, engine_fingerprint_short()));
     define_commands(app, arguments);
   } catch (const std::exception& error) {
     std::cerr << "talus: internal error: " << error.what() << '\n';

@@ -5,7 +5,6 @@
 #include "pipeline/release_cache.hpp"
 
 #include "pipeline/atomic_file.hpp"
-#include "pipeline/engine_fingerprint.hpp"  // generated (scripts/engine-fingerprint.cmake)
 
 #include <fmt/format.h>
 
@@ -55,8 +54,6 @@ std::filesystem::path entry_path(const std::filesystem::path& directory, std::ui
 constexpr const char* header = "talus packed release v1";
 
 }  // namespace
-
-std::string_view engine_fingerprint() { return TALUS_ENGINE_FINGERPRINT; }
 
 std::uint64_t release_cache_key(const dem::HeightGrid& terrain, const dem::HeightGrid& detachment,
                                 const std::vector<std::uint8_t>& release_mask, const std::string& crs_wkt,

@@ -16,6 +16,7 @@
 #include "dem/particles.hpp"
 #include "dem/triangle_mesh.hpp"
 #include "mesh/release_packing.hpp"
+#include "pipeline/build_identity.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -25,9 +26,6 @@
 #include <vector>
 
 namespace talus::pipeline {
-
-// This build's engine fingerprint: 64 hex digits of SHA-256.
-std::string_view engine_fingerprint();
 
 // FNV-1a 64-bit hash of the packing's inputs.
 std::uint64_t release_cache_key(const dem::HeightGrid& terrain, const dem::HeightGrid& detachment,

@@ -26,7 +26,7 @@ struct SeriesSpecification {
   std::string none_note;  // when every run has the file but no rows
 };
 
-std::string number_text(double value) { return std::isfinite(value) ? fmt::format("{:.10g}", value) : "NaN"; }
+std::string series_value_text(double value) { return std::isfinite(value) ? fmt::format("{:.10g}", value) : "NaN"; }
 
 // Writes columns (equal lengths) to a data file in the workspace; returns its path.
 std::filesystem::path write_columns(PlotWorkspace& workspace, const std::string& name, const std::vector<const std::vector<double>*>& columns) {
@@ -35,7 +35,7 @@ std::filesystem::path write_columns(PlotWorkspace& workspace, const std::string&
   for (std::size_t row = 0; row < rows; ++row) {
     for (std::size_t column = 0; column < columns.size(); ++column) {
       if (column > 0) text += ' ';
-      text += number_text((*columns[column])[row]);
+      text += series_value_text((*columns[column])[row]);
     }
     text += '\n';
   }

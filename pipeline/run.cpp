@@ -13,6 +13,7 @@
 
 #include "mesh/mesh_io.hpp"
 #include "pipeline/atomic_file.hpp"
+#include "pipeline/build_identity.hpp"
 #include "pipeline/config.hpp"
 #include "pipeline/run_contribution.hpp"
 #include "pipeline/run_outputs.hpp"
@@ -212,6 +213,7 @@ class RunRecorder {
     CheckpointMetadata metadata;
     metadata.config_hash = scene_fingerprint(config_.resolved_toml);
     metadata.talus_version = TALUS_VERSION;
+    metadata.engine_fingerprint = engine_fingerprint();
     metadata.threads = options_.threads;
     metadata.steps = sim_.step_count();
     metadata.time = sim_.time();
@@ -259,6 +261,7 @@ class RunRecorder {
     f.set("scene", config_.scene.name);
     if (config_.scenario) f.set("scenario", *config_.scenario);
     f.set("talus_version", std::string(TALUS_VERSION));
+    f.set("engine_fingerprint", std::string(engine_fingerprint()));
     f.set("ball_count", initial_balls);
     f.set("balls_remaining", static_cast<std::int64_t>(sim_.particles().size()));
     f.set("balls_removed", static_cast<std::int64_t>(sim_.removed_balls().size()));
@@ -379,6 +382,14 @@ void resume_run(const std::string& run_directory) {
   if (m.talus_version != TALUS_VERSION)
     throw InputError(fmt::format("cannot resume {}: its checkpoint was written by talus {}, this is {}", run_directory, m.talus_version,
                                  TALUS_VERSION));
+  // Another build of this version may round differently (another compiler, flags or engine code):
+  // the resumed run would not continue bit for bit, so it is refused, as a changed scene is.
+  if (m.engine_fingerprint != engine_fingerprint())
+    throw InputError(fmt::format("cannot resume {}: its checkpoint was written by another build of the engine (fingerprint {}, this "
+                                 "build's {}; `talus --version` prints it); the resumed run would not continue bit for bit: run "
+                                 "the scene anew, or resume with the build that wrote it",
+                                 run_directory, m.engine_fingerprint.empty() ? "not recorded" : m.engine_fingerprint.substr(0, 12),
+                                 engine_fingerprint_short()));
   RunOptions options{m.config_path, run_directory, m.threads, m.overrides};
   run_scene(config, options, &resume);
 }

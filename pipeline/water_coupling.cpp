@@ -1,6 +1,7 @@
 // add_water_coupling and write_water_entry_outputs (see water_coupling.hpp).
 #include "pipeline/water_coupling.hpp"
 
+#include "pipeline/build_identity.hpp"
 #include "pipeline/run_contribution.hpp"
 
 #include <fmt/format.h>
@@ -42,6 +43,7 @@ coupling::SourceMetadata source_metadata(const SceneConfig& config, const ingest
   metadata.scenario = config.scene.name;
   metadata.config_hash = text_hash(config.resolved_toml);
   metadata.talus_version = TALUS_VERSION;
+  metadata.engine_fingerprint = engine_fingerprint();
   metadata.crs_wkt = inputs.crs_wkt;
   metadata.crs_name = inputs.crs_name;
   metadata.grid_mapping_name = inputs.crs_grid_mapping.name;

@@ -6,6 +6,9 @@
 # an older engine, or a mesh made by an older mesher, is never reused by a
 # build whose engine differs: the same Talus version number spans many
 # engine changes, and the settled packing follows the engine to the last bit.
+# For the same reason `talus run --resume` refuses a checkpoint that another
+# build wrote, and summaries, sources and studies record it
+# (pipeline/build_identity.cpp reads the header).
 #
 # Run as a build step (pipeline/CMakeLists.txt), again whenever one of the
 # files changes:

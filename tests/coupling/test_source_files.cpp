@@ -69,6 +69,7 @@ SourceMetadata metadata() {
   m.scenario = "three_events";
   m.config_hash = "0123456789abcdef";
   m.talus_version = "0.1.0";
+  m.engine_fingerprint = std::string(64, 'a');
   m.crs_wkt = utm_33_north;
   m.crs_name = "WGS 84 / UTM zone 33N";
   m.grid_mapping_name = "transverse_mercator";
@@ -128,6 +129,7 @@ TEST_CASE("water_entry.nc reads back with netcdf-cxx4: CF dimensions, coordinate
   CHECK(text_attribute(nc, "scenario") == "three_events");
   CHECK(text_attribute(nc, "config_hash") == "0123456789abcdef");
   CHECK(text_attribute(nc, "talus_version") == "0.1.0");
+  CHECK(text_attribute(nc, "talus_engine_fingerprint") == std::string(64, 'a'));
   CHECK(text_attribute(nc, "entry_rule") == "centre");
   CHECK(text_attribute(nc, "bonded") == "false");
   CHECK(text_attribute(nc, "input_files") == "/data/dtm.tif; /data/detachment.tif");

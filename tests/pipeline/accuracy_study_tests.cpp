@@ -10,6 +10,7 @@
 // difference of two entered-mass curves against a hand-computed value.
 #include "pipeline/accuracy_metrics.hpp"
 #include "pipeline/accuracy_study.hpp"
+#include "pipeline/build_identity.hpp"
 #include "pipeline/report.hpp"
 #include "support/scratch_directory.hpp"
 #include "support/slope_rasters.hpp"
@@ -187,6 +188,22 @@ TEST_CASE("accuracy study in a tiny configuration: tables, figures, shared runs,
   CHECK_THAT(html, ContainsSubstring("id=\"accuracy-mesh_tolerance\""));
   CHECK_THAT(html, ContainsSubstring("Not run: the scene schema"));
   CHECK_THAT(html, ContainsSubstring("data:image/png;base64,"));
+
+  // The build that ran the study and each run is recorded; runs reused from another build are counted as such.
+  const std::string fingerprint(pipeline::engine_fingerprint());
+  CHECK(study.at("engine_fingerprint") == fingerprint);
+  CHECK(safety.at("settings")[0].at("outcome").at("engine_fingerprint") == fingerprint);
+  CHECK_THAT(markdown, ContainsSubstring("(engine " + pipeline::engine_fingerprint_short() + ")"));
+  CHECK_THAT(markdown, !ContainsSubstring("another build of the engine"));
+  const std::filesystem::path summary = out / safety.at("settings")[0].at("run_directory").get<std::string>() / "summary.json";
+  nlohmann::json older = json_of(summary);
+  older["engine_fingerprint"] = std::string(64, '0');
+  std::ofstream(summary) << older.dump(2);
+  options.reuse_runs = true;
+  REQUIRE(pipeline::run_accuracy_study(options) == 0);
+  const std::string reused = text_of(out / "accuracy_study.md");
+  CHECK_THAT(reused, ContainsSubstring("runs were taken from an earlier study"));
+  CHECK_THAT(reused, ContainsSubstring("1 of the reused runs were made by another build of the engine"));
 }
 
 TEST_CASE("talus bench accuracy refuses an unknown knob naming the plan's knobs (exit 2)", "[fast][accuracy]") {

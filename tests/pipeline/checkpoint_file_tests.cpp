@@ -44,6 +44,7 @@ TEST_CASE("a checkpoint file reads back byte for byte", "[fast][checkpoint]") {
   CheckpointMetadata written;
   written.config_hash = "0123456789abcdef";
   written.talus_version = "0.1.0";
+  written.engine_fingerprint = std::string(64, 'f');
   written.threads = 2;
   written.steps = 4000;
   written.time = 0.125;
@@ -58,10 +59,27 @@ TEST_CASE("a checkpoint file reads back byte for byte", "[fast][checkpoint]") {
   CHECK(restored.blobs() == archive.blobs());
   CHECK(read.config_hash == written.config_hash);
   CHECK(read.talus_version == written.talus_version);
+  CHECK(read.engine_fingerprint == written.engine_fingerprint);
   CHECK(read.threads == 2);
   CHECK(read.steps == 4000);
   CHECK(read.time == 0.125);
   CHECK(read.output_lengths == written.output_lengths);
+}
+
+TEST_CASE("a checkpoint written before the engine fingerprint was recorded reads with none", "[fast][checkpoint]") {
+  ScratchDirectory scratch;
+  const std::filesystem::path path = scratch.path() / "checkpoint.h5";
+  CheckpointMetadata written;
+  written.engine_fingerprint = std::string(64, '0');
+  write_checkpoint(path, sample_archive(), written);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  REQUIRE(file >= 0);
+  CHECK(H5Adelete(file, "talus_engine_fingerprint") >= 0);  // as the checkpoints of before
+  H5Fclose(file);
+  CheckpointMetadata read;
+  read.engine_fingerprint = "stale";
+  CHECK(read_checkpoint(path, read).blobs() == sample_archive().blobs());
+  CHECK(read.engine_fingerprint.empty());  // resume_run refuses it: no build can show it wrote it
 }
 
 TEST_CASE("missing, truncated and foreign checkpoint files are input errors naming the file", "[fast][checkpoint]") {

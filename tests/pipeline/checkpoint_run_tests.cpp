@@ -6,7 +6,11 @@
 // a gate removed, energy series, trajectories, snapshots, the stop rule,
 // and bonds that break (their state is in the checkpoint). A checkpoint whose
 // scene changed is refused, and a real SIGTERM to a running `talus` writes a
-// checkpoint and leaves nothing that looks finished.
+// checkpoint and leaves nothing that looks finished. A checkpoint written
+// by another build of the engine (its fingerprint differs or is missing) is
+// refused too.
+#include "pipeline/build_identity.hpp"
+#include "pipeline/checkpoint_file.hpp"
 #include "test_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -112,6 +116,35 @@ TEST_CASE("a checkpoint whose scene changed since is refused, naming the run dir
   const auto missing = run_talus("run --resume '" + (scratch.path() / "nowhere").string() + "'");
   CHECK(missing.exit_code == 2);
   CHECK_THAT(missing.output, ContainsSubstring("checkpoint.h5 does not exist"));
+}
+
+TEST_CASE("a checkpoint written by another build of the engine, or by one that did not record it, is refused", "[fast][checkpoint][run]") {
+  ScratchDirectory scratch;
+  const std::string scene = std::string(TALUS_SOURCE_DIR) + "/configs/examples/box_gate.toml";
+  const auto run_directory = scratch.path() / "run";
+  const auto interrupted = run_interrupted_at(500, "run '" + scene + "' -o '" + run_directory.string() + "' --threads 1");
+  REQUIRE(interrupted.exit_code == 128 + 15);
+  const auto checkpoint = run_directory / "checkpoint.h5";
+  talus::pipeline::CheckpointMetadata metadata;
+  const talus::dem::StateArchive archive = talus::pipeline::read_checkpoint(checkpoint, metadata);
+  CHECK(metadata.engine_fingerprint == talus::pipeline::engine_fingerprint());
+  for (const std::string& other : {std::string(64, '0'), std::string()}) {
+    metadata.engine_fingerprint = other;  // as another build (or an older one) would have written it
+    talus::pipeline::write_checkpoint(checkpoint, archive, metadata);
+    const auto refused = run_talus("run --resume '" + run_directory.string() + "'");
+    INFO(refused.output);
+    CHECK(refused.exit_code == 2);
+    CHECK_THAT(refused.output, ContainsSubstring("another build of the engine") && ContainsSubstring(run_directory.string()) &&
+                                   ContainsSubstring(talus::pipeline::engine_fingerprint_short()) &&
+                                   ContainsSubstring(other.empty() ? "not recorded" : other.substr(0, 12)));
+    CHECK_FALSE(std::filesystem::exists(run_directory / "summary.json"));
+  }
+  metadata.engine_fingerprint = talus::pipeline::engine_fingerprint();  // this build's again: it resumes
+  talus::pipeline::write_checkpoint(checkpoint, archive, metadata);
+  const auto resumed = run_talus("run --resume '" + run_directory.string() + "'");
+  INFO(resumed.output);
+  CHECK(resumed.exit_code == 0);
+  CHECK(json_of(run_directory / "summary.json").at("engine_fingerprint") == std::string(talus::pipeline::engine_fingerprint()));
 }
 
 TEST_CASE("a real SIGTERM to a running talus writes a checkpoint and exits with 143", "[fast][checkpoint][run]") {
