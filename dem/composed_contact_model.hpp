@@ -171,17 +171,25 @@ class ComposedContactModel final : public ContactModel {
     walls_.reachable_listed = false;
   }
 
-  void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-               bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t awake_count) override {
+  bool compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+               bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t awake_count,
+               ForceTeamTail* tail) override {
     ensure_wall_storage(particles.size());
     if (!walls_.reachable_listed) lay_out_wall_slots(particles.size(), search);  // after a restore
     if (exclusion_ && (exclusion_->version() != exclusion_version_ || entry_of_pair_.size() != keys_.size())) map_exclusions();
     tally.dissipation.spring_release += pending_release_;  // from the rebuild, removals or a wall's removal before this step's forces
     pending_release_ = 0.0;
-    compute_ball_ball(particles, search, dt, measure_energy, tally);
     const bool skip_sleepers = asleep != nullptr && !measure_energy;
-    compute_ball_wall(particles, search, walls, dt, measure_energy, tally, skip_sleepers ? asleep : nullptr,
-                      skip_sleepers ? awake_count : particles.size());
+    const std::uint8_t* skipped = skip_sleepers ? asleep : nullptr;
+    const std::size_t active_balls = skip_sleepers ? awake_count : particles.size();
+    const std::size_t pair_count = pairs_to_evaluate(search, measure_energy);
+    if (const int threads = thread_count_for(pair_count); threads > 1 && threads == ball_wall_thread_count(particles, search, active_balls)) {
+      const bool with_tail = tail != nullptr && tail->begin(threads);
+      compute_in_one_team(particles, search, walls, dt, measure_energy, tally, skipped, pair_count, threads, with_tail ? tail : nullptr);
+      return with_tail;
+    }
+    compute_ball_ball(particles, search, dt, measure_energy, tally);
+    return compute_ball_wall(particles, search, walls, dt, measure_energy, tally, skipped, active_balls, tail);
   }
   const std::vector<std::uint8_t>& pair_touching() const override { return touching_; }
 
@@ -359,6 +367,15 @@ class ComposedContactModel final : public ContactModel {
     exclusion_version_ = exclusion_->version();
   }
 
+  struct PairLoopSums {  // what a thread's share of the ball-ball contacts adds up
+    DissipationTally dissipation;
+    double elastic = 0.0;  // J
+    std::size_t contacts = 0;
+  };
+  static std::size_t pairs_to_evaluate(const NeighbourSearch& search, bool measure_energy);
+  void prepare_ball_ball(std::size_t n, std::size_t pair_count, int threads);
+  void ball_ball_share(Particles& p, const NeighbourSearch& search, std::size_t pair_count, double dt, bool measure_energy,
+                       PairLoopSums& sums);
   void compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy, ContactStepTally& tally);
   template <bool Excluding>
   std::size_t list_touching_pairs(std::size_t begin, std::size_t end, const Particles& p, const std::int32_t* __restrict first,
@@ -368,8 +385,9 @@ class ComposedContactModel final : public ContactModel {
                                const std::int32_t* __restrict first, const std::int32_t* __restrict second, Vector3* __restrict force,
                                Vector3* __restrict torque, std::uint8_t* __restrict written, double dt, bool measure_energy,
                                DissipationTally& local, double& elastic);
-  void compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-                         bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t active_balls);
+  bool compute_ball_wall(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+                         bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep, std::size_t active_balls,
+                         ForceTeamTail* tail);  // returns whether the tail ran
   struct WallScratch {  // per thread
     WallScratch() { geometry.reserve(MeshContactScratch::typical_capacity); }  // no allocation at a ball's first many-contact step
     std::vector<WallContactGeometry> geometry;
@@ -385,7 +403,14 @@ class ComposedContactModel final : public ContactModel {
   void ball_wall_of_reachable(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                               bool measure_energy, const std::uint8_t* asleep, WallLoopSums& sums);
   void ball_wall_in_blocks(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
-                           bool measure_energy, const std::uint8_t* asleep, int threads, WallLoopSums& sums);
+                           bool measure_energy, const std::uint8_t* asleep, int threads, WallLoopSums& sums, ForceTeamTail* tail);
+  void ball_wall_share(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt, bool measure_energy,
+                       const std::uint8_t* asleep, WallLoopSums& local);
+  static int ball_wall_thread_count(const Particles& p, const NeighbourSearch& search, std::size_t active_balls);
+  void book_ball_wall(const WallLoopSums& sums, ContactStepTally& tally);
+  void compute_in_one_team(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt, bool measure_energy,
+                           ContactStepTally& tally, const std::uint8_t* asleep, std::size_t pair_count, int threads,
+                           ForceTeamTail* tail);
   void prefetch_wall_slots(std::size_t i) const;
   void ball_wall_if_any(std::size_t i, Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                         bool measure_energy, const std::uint8_t* asleep, WallScratch& work, WallLoopSums& sums);
@@ -430,3 +455,4 @@ class ComposedContactModel final : public ContactModel {
 }  // namespace talus::dem
 
 #include "dem/composed_contact_model_loops.hpp"
+#include "dem/composed_contact_model_wall_loops.hpp"

@@ -76,6 +76,20 @@ struct ContactStepTally {
   std::size_t dropped_wall_contacts = 0;  // shallow wall contacts beyond a ball's capacity, left out
 };
 
+// Work that runs in the force computation's own team once every force is complete, where that team
+// is the size the work would get on its own (the engine's second half-kick and the effects that
+// run in it): one team a step instead of two (a parallel region costs about twice a barrier).
+class ForceTeamTail {
+ public:
+  virtual ~ForceTeamTail() = default;
+  // On one thread, before the team starts and after what the force computation lays out first
+  // (the wall-contact table's slots and reachable balls), before any force: whether the tail runs
+  // in a team of `threads`; if so, it is made ready for it.
+  virtual bool begin(int threads) = 0;
+  // On each thread of the team, after a barrier that follows the last force.
+  virtual void run(std::size_t thread, std::size_t team) = 0;
+};
+
 class ContactModel {
  public:
   virtual ~ContactModel() = default;
@@ -90,9 +104,11 @@ class ContactModel {
   // search.active_pair_count()) and the wall contacts of sleepers are
   // skipped, except when measuring energy (the frozen springs' energy is
   // then tallied; evaluating them changes nothing, their balls do not move).
-  virtual void compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
+  // awake_count: balls awake, with `asleep` (sets the thread count). With a tail, runs it in its
+  // own team where it can (ForceTeamTail) and returns whether it did.
+  virtual bool compute(Particles& particles, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                        bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep = nullptr,
-                       std::size_t awake_count = 0) = 0;  // awake_count: balls awake, with `asleep` (sets the thread count)
+                       std::size_t awake_count = 0, ForceTeamTail* tail = nullptr) = 0;
   // Per pair of the neighbour list: 1 while the two balls touch.
   virtual const std::vector<std::uint8_t>& pair_touching() const = 0;
   virtual const WallContactTable& wall_contacts() const = 0;

@@ -111,8 +111,7 @@ class RollingResistanceBySag final : public Effect {
 #pragma omp parallel reduction(+ : dissipated) num_threads(threads)
     {
       const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
-      const auto [begin, end] = visited.listed ? listed_ball_block(visited.listed, visited.count, p.size(), thread, team)
-                                               : ball_block(visited.count, thread, team);
+      const auto [begin, end] = block_of_visited_balls(visited.listed, visited.count, p.size(), thread, team);
       dissipated = after_integration_range(p, contacts, visited, begin, end, dt);
     }
     end_after_integration(dissipated);

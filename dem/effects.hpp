@@ -64,7 +64,9 @@ class Effect {
   // less (on the development machine's two cores a region costs about 3.7 us, a barrier 1.7 us,
   // a step of 2,000 balls about 80 us: bench/RESULTS.md, issue 8, session 19). An effect that can
   // returns the balls it will visit from begin_after_integration (on one thread, before the team
-  // starts; it may prepare its own columns but changes no ball), the same balls in the same order
+  // starts, which may be the contact model's team: then after the contact model laid out its
+  // wall-contact table and before any force, ForceTeamTail; it may prepare its own columns but
+  // changes no ball and reads no force), the same balls in the same order
   // as after_integration would visit; the engine then calls after_integration_range on each thread
   // with the entries [begin, end) of that list in the thread's ball block (listed_ball_block, or
   // ball_block for the balls 0 .. count - 1), and end_after_integration with the sum, in thread

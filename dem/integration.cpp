@@ -255,19 +255,37 @@ bool Simulation::first_half_step() {
 }
 
 bool Simulation::second_half_step() {
-  if (sleep_) return second_half_kick(sleep_->awake().data(), sleep_->awake().size(), false, true);
-  return second_half_kick(nullptr, particles_.size(), false, true);
+  if (sleep_) return second_half_kick(sleep_->awake().data(), sleep_->awake().size(), false);
+  return second_half_kick(nullptr, particles_.size(), false);
 }
 
 // The second half-kick of the balls 0 .. count - 1, or of listed[0 .. count - 1] (ascending): split
 // into equal blocks of the list (the awake balls) or, by_ball_block, by the threads' ball blocks
 // (an effect's listed balls, each thread on those of its own block, where the after-integration
-// effects that work on them will visit them). With with_effects, the after-integration effects run
-// in the same team when each can (Effect::begin_after_integration) and the team is the one they
-// would get (a loop over all the balls): each thread on the balls of its own ball block after its
-// kicks, once every kick is done where the kicks were split by the list instead. Returns whether
-// they ran; the same balls change in the same order as when run after the kick, bit for bit.
-bool Simulation::second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block, bool with_effects) {
+// effects that work on them will visit them). The after-integration effects run in the same team
+// when each can (Effect::begin_after_integration) and the team is the one they would get (a loop
+// over all the balls): each thread on the balls of its own ball block after its kicks, once every
+// kick is done where the kicks were split by the list instead. Returns whether they ran; the same
+// balls change in the same order as when run after the kick, bit for bit.
+bool Simulation::second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block) {
+  const KickPlan plan = plan_second_half_kick(listed, count, by_ball_block);
+  bool finite = true;
+#pragma omp parallel reduction(&& : finite) num_threads(plan.threads)
+  finite = second_half_kick_share(plan, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
+  return finish_second_half_kick(plan, finite);
+}
+
+Simulation::KickPlan Simulation::plan_second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block) {
+  KickPlan plan{listed, count, by_ball_block};
+  plan.threads = thread_count_for(by_ball_block ? particles_.size() : count);
+  plan.effects = plan.threads == thread_count_for(particles_.size()) ? begin_effects_in_kick_team(plan.threads) : 0;
+  plan.wait_for_kicks = plan.effects > 0 && listed != nullptr && !by_ball_block;  // kicks split by the list, not by ball blocks
+  return plan;
+}
+
+// One thread's kicks (and its ranges of the effects that run in the team); false when a velocity or
+// spin it kicked is not finite.
+bool Simulation::second_half_kick_share(const KickPlan& plan, std::size_t thread, std::size_t team) {
   const std::size_t n = particles_.size();
   const double half = 0.5 * dt_;
   double* v = components(particles_.velocity);
@@ -276,35 +294,54 @@ bool Simulation::second_half_kick(const std::int32_t* listed, std::size_t count,
   const double* t = components(particles_.torque);
   const double* inverse_mass = particles_.inverse_mass.data();
   const double* inverse_inertia = particles_.inverse_inertia.data();
-  const int threads = thread_count_for(by_ball_block ? n : count);
-  const std::size_t effects = with_effects && threads == thread_count_for(n) ? begin_effects_in_kick_team(threads) : 0;
-  const bool wait_for_kicks = effects > 0 && listed != nullptr && !by_ball_block;  // kicks split by the list, not by ball blocks
-  bool finite = true;
-#pragma omp parallel reduction(&& : finite) num_threads(threads)
-  {
-    const auto thread = static_cast<std::size_t>(omp_get_thread_num()), team = static_cast<std::size_t>(omp_get_num_threads());
-    const auto [begin, end] = by_ball_block ? listed_ball_block(listed, count, n, thread, team) : thread_block(count);
-    finite = std::isfinite(listed ? kick<true>(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia, listed)
-                                  : kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
-    if (wait_for_kicks) {
+  const auto [begin, end] = plan.by_ball_block ? listed_ball_block(plan.listed, plan.count, n, thread, team)
+                                               : ball_block(plan.count, thread, team);
+  const bool finite = std::isfinite(plan.listed ? kick<true>(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia, plan.listed)
+                                                : kick(begin, end, half, v, w, f, t, inverse_mass, inverse_inertia));
+  if (plan.wait_for_kicks) {
 #pragma omp barrier
-    }
-    for (std::size_t e = 0; e < effects; ++e) {
-      const ActiveBalls& visited = effect_visits_[e];
-      const auto [first, last] = visited.listed ? listed_ball_block(visited.listed, visited.count, n, thread, team)
-                                                : ball_block(visited.count, thread, team);
-      effect_sums_[e * static_cast<std::size_t>(threads) + thread] =
-          after_integration_effects_[e]->after_integration_range(particles_, *contacts_, visited, first, last, dt_);
-    }
   }
+  for (std::size_t e = 0; e < plan.effects; ++e) {
+    const ActiveBalls& visited = effect_visits_[e];
+    const auto [first, last] = block_of_visited_balls(visited.listed, visited.count, n, thread, team);
+    effect_sums_[e * static_cast<std::size_t>(plan.threads) + thread] =
+        after_integration_effects_[e]->after_integration_range(particles_, *contacts_, visited, first, last, dt_);
+  }
+  return finite;
+}
+
+// After the team: a non-finite state stops the run; the effects' sums, in thread order. Returns
+// whether the after-integration effects ran in the team (or there are none).
+bool Simulation::finish_second_half_kick(const KickPlan& plan, bool finite) {
   if (!finite) report_non_finite();
-  if (effects > 0) ++totals_.effects_in_kick_team;
-  for (std::size_t e = 0; e < effects; ++e) {
+  if (plan.effects > 0) ++totals_.effects_in_kick_team;
+  const auto threads = static_cast<std::size_t>(plan.threads);
+  for (std::size_t e = 0; e < plan.effects; ++e) {
     double summed = 0.0;  // in thread order, as an OpenMP reduction into 0 on one or two threads
-    for (int thread = 0; thread < threads; ++thread) summed += effect_sums_[e * static_cast<std::size_t>(threads) + static_cast<std::size_t>(thread)];
+    for (std::size_t thread = 0; thread < threads; ++thread) summed += effect_sums_[e * threads + thread];
     after_integration_effects_[e]->end_after_integration(summed);
   }
-  return effects > 0 || after_integration_effects_.empty();
+  return plan.effects > 0 || after_integration_effects_.empty();
+}
+
+// The second half-kick of the active balls in the force computation's team, where the contact
+// model starts one team for all its loops of the size the kick would get on its own.
+bool Simulation::KickInForceTeam::begin(int threads) {
+  Simulation& s = simulation_;
+  plan_ = s.sleep_ ? s.plan_second_half_kick(s.sleep_->awake().data(), s.sleep_->awake().size(), false)
+                   : s.plan_second_half_kick(nullptr, s.particles_.size(), false);
+  if (plan_.threads != threads) return false;
+  s.kick_finite_.assign(static_cast<std::size_t>(threads), 1);  // a thread the team does not get kicks nothing
+  return true;
+}
+
+void Simulation::KickInForceTeam::run(std::size_t thread, std::size_t team) {
+  simulation_.kick_finite_[thread] = simulation_.second_half_kick_share(plan_, thread, team);
+}
+
+bool Simulation::KickInForceTeam::finish() {
+  const auto& flags = simulation_.kick_finite_;
+  return simulation_.finish_second_half_kick(plan_, std::all_of(flags.begin(), flags.end(), [](std::uint8_t f) { return f != 0; }));
 }
 
 // The after-integration effects' visited balls for a kick team of `threads`, or 0 when some

@@ -46,5 +46,13 @@ inline std::pair<std::size_t, std::size_t> listed_ball_block(const std::int32_t*
   return {position(low), thread + 1 == threads ? count : position(high)};
 }
 
+// The share of thread `thread` of `threads` in a loop over some balls that keeps to the ball
+// blocks: the entries of listed[0 .. count - 1] in its ball block (listed_ball_block) when the
+// balls are listed, else the balls of its block of 0 .. count - 1 (ball_block; count = balls).
+inline std::pair<std::size_t, std::size_t> block_of_visited_balls(const std::int32_t* listed, std::size_t count, std::size_t balls,
+                                                                  std::size_t thread, std::size_t threads) {
+  return listed ? listed_ball_block(listed, count, balls, thread, threads) : ball_block(count, thread, threads);
+}
+
 
 }  // namespace talus::dem

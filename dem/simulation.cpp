@@ -90,7 +90,7 @@ std::vector<std::string> Simulation::effect_names() const {
   return names;
 }
 
-void Simulation::compute_forces(double dt, bool measure_energy) {
+bool Simulation::compute_forces(double dt, bool measure_energy, ForceTeamTail* tail) {
   if (!forces_cleared_) {  // forces start from the uniform body forces m a (none: zero)
     // Of the awake balls only, when balls sleep: nothing reads a sleeper's force, and waking
     // clears it (the quiet end of the Åknes-scale scene spent 8 % of its time clearing sleepers).
@@ -105,8 +105,10 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   forces_cleared_ = false;
   tally_ = ContactStepTally{};
   for (Effect* effect : pair_force_effects_) effect->prepare_pairs(particles_, time_);
-  contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_, sleep_ ? sleep_->asleep() : nullptr,
-                     sleep_ ? sleep_->awake().size() : particles_.size());
+  // The tail only where nothing adds forces after the contacts.
+  const bool tail_possible = pair_force_effects_.empty() && body_force_effects_.empty() && force_modifier_effects_.empty();
+  const bool tail_ran = contacts_->compute(particles_, search_, walls_, dt, measure_energy, tally_, sleep_ ? sleep_->asleep() : nullptr,
+                                           sleep_ ? sleep_->awake().size() : particles_.size(), tail_possible ? tail : nullptr);
   for (Effect* effect : pair_force_effects_) effect->add_pair_forces(particles_, time_, dt);
   contact_dissipation_ += tally_.dissipation;
   if (measure_energy) last_elastic_ = tally_.elastic_energy;
@@ -114,6 +116,7 @@ void Simulation::compute_forces(double dt, bool measure_energy) {
   const ActiveBalls balls = active_balls();
   for (Effect* effect : body_force_effects_) effect->add_body_forces(particles_, balls);
   for (Effect* effect : force_modifier_effects_) effect->modify_forces(particles_, balls, dt);
+  return tail_ran;
 }
 
 void Simulation::step(bool measure_energy) { advance(measure_energy, false); }
@@ -123,12 +126,17 @@ void Simulation::advance(bool measure_energy, bool next_step_follows) {
   time_ += dt_;
   remove_walls_due();
   if (rebuild_requested_ || !pending_removals_.empty() || moved) rebuild();
-  compute_forces(dt_, measure_energy);
-  if (next_step_follows && defer_second_half_kick()) {
+  // The second half-kick in the contact model's team where it can (one parallel region a step
+  // less), unless the next step's first half-step may do it.
+  KickInForceTeam kick_in_force_team(*this);
+  const bool may_wait = next_step_follows && second_half_kick_can_wait();
+  if (compute_forces(dt_, measure_energy, may_wait || !settings_.kick_in_force_team ? nullptr : &kick_in_force_team)) {
+    ++totals_.kicks_in_force_team;
+    if (!kick_in_force_team.finish()) run_after_integration_effects();
+  } else if (next_step_follows && defer_second_half_kick()) {
     ++totals_.fused_half_kicks;
   } else if (!second_half_step()) {
-    const ActiveBalls balls = active_balls();
-    for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
+    run_after_integration_effects();
   }
   ++steps_;
   totals_.particle_steps += static_cast<double>(particles_.size());
@@ -159,21 +167,27 @@ void Simulation::run_steps(std::uint64_t steps) {
 // velocities before it: no sleeping (its update reads the speeds), no after-step effect, and
 // after-integration effects only that work on one list of balls (those balls are kicked now and
 // the effects run on them, as in step()). Returns false, changing nothing, otherwise.
+bool Simulation::second_half_kick_can_wait() const {
+  return !sleep_ && after_step_effects_.empty() && particles_.size() >= settings_.fused_half_kick_minimum_balls;
+}
+
 bool Simulation::defer_second_half_kick() {
-  if (sleep_ || !after_step_effects_.empty() || particles_.size() < settings_.fused_half_kick_minimum_balls) return false;
+  if (!second_half_kick_can_wait()) return false;
   const std::vector<std::int32_t>* listed = nullptr;
   for (Effect* effect : after_integration_effects_) {
     const std::vector<std::int32_t>* balls = effect->after_integration_balls(*contacts_);
     if (balls == nullptr || (listed != nullptr && balls != listed)) return false;
     listed = balls;
   }
-  if (listed && !second_half_kick(listed->data(), listed->size(), true, true)) {
-    const ActiveBalls balls = active_balls();
-    for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
-  }
+  if (listed && !second_half_kick(listed->data(), listed->size(), true)) run_after_integration_effects();
   kicked_ = listed;
   kick_pending_ = true;
   return true;
+}
+
+void Simulation::run_after_integration_effects() {
+  const ActiveBalls balls = active_balls();
+  for (Effect* effect : after_integration_effects_) effect->after_integration(particles_, *contacts_, balls, dt_);
 }
 
 void Simulation::remove_walls_due() {

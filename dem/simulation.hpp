@@ -51,6 +51,11 @@ struct SimulationSettings {
   // 10,000, where the second pass is cheap and the balls an after-integration effect lists are
   // kicked apart (bench/RESULTS.md, issue 8, session 16). The results are the same bit for bit.
   std::size_t fused_half_kick_minimum_balls = 65536;
+  // The second half-kick (and the after-integration effects that can join it) runs in the contact
+  // model's team after its forces, where no effect adds forces after the contacts and the teams
+  // would be the same size: a parallel region a step less (bench/RESULTS.md, issue 8, session 20).
+  // false: in a team of its own. The results are the same bit for bit either way.
+  bool kick_in_force_team = true;
 };
 
 struct RemovedBall {
@@ -103,6 +108,7 @@ class Simulation {
     double particle_steps = 0, ball_ball_contacts = 0, ball_wall_contacts = 0, listed_pairs = 0;
     std::uint64_t fused_half_kicks = 0;  // steps whose second half-kick run_steps left to the next step's first half-step
     std::uint64_t effects_in_kick_team = 0;  // steps whose after-integration effects ran in the second half-kick's team
+    std::uint64_t kicks_in_force_team = 0;   // steps whose second half-kick ran in the contact model's team
   };
   const StepTotals& step_totals() const { return totals_; }
   // Wall contacts left out over the run because a ball touched more patches than it has slots for.
@@ -126,15 +132,44 @@ class Simulation {
   void restore_state(const StateArchive& archive);
 
  private:
-  void compute_forces(double dt, bool measure_energy);
+  // A second half-kick as planned before its team starts (dem/integration.cpp).
+  struct KickPlan {
+    const std::int32_t* listed = nullptr;  // the balls kicked, ascending (nullptr: 0 .. count - 1)
+    std::size_t count = 0;
+    bool by_ball_block = false;  // split by the threads' ball blocks, not by equal blocks of the list
+    int threads = 1;             // the team it gets on its own
+    std::size_t effects = 0;     // after-integration effects run in its team (0: none, or not all can)
+    bool wait_for_kicks = false; // a barrier between the kicks and the effects
+  };
+  // The second half-kick of the active balls run in the force computation's team (ForceTeamTail);
+  // made on the stack for each step, so a moved Simulation holds no pointer to itself.
+  class KickInForceTeam final : public ForceTeamTail {
+   public:
+    explicit KickInForceTeam(Simulation& simulation) : simulation_(simulation) {}
+    bool begin(int threads) override;
+    void run(std::size_t thread, std::size_t team) override;
+    bool finish();  // after the team: whether the after-integration effects ran in it (or there are none)
+
+   private:
+    Simulation& simulation_;
+    KickPlan plan_;
+  };
+
+  // Returns whether the tail ran in the contact model's team.
+  bool compute_forces(double dt, bool measure_energy, ForceTeamTail* tail = nullptr);
   void advance(bool measure_energy, bool next_step_follows);  // one step; the second argument: run_steps' next step comes at once
   bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
   bool second_half_step();  // true when the after-integration effects ran in its team (or there are none)
   bool defer_second_half_kick();  // true when the step's second half-kick is left to the next first half-step
   // Of those balls alone, with the after-integration effects in the same team where they can
-  // (with_effects; returns whether they ran, dem/integration.cpp).
-  bool second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block, bool with_effects);
+  // (returns whether they ran, dem/integration.cpp).
+  bool second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block);
+  KickPlan plan_second_half_kick(const std::int32_t* listed, std::size_t count, bool by_ball_block);
+  bool second_half_kick_share(const KickPlan& plan, std::size_t thread, std::size_t team);
+  bool finish_second_half_kick(const KickPlan& plan, bool finite);
+  bool second_half_kick_can_wait() const;  // defer_second_half_kick's conditions, but for its effects' lists
   std::size_t begin_effects_in_kick_team(int threads);
+  void run_after_integration_effects();  // each on the active balls, after the kicks, in its own team
   void rebuild();
   void repartition_pairs();  // after sleep or wake events (sleeping only)
   std::span<const BallLinks> ball_links();  // the effects' links (bonds), gathered for the sleep control
@@ -156,6 +191,7 @@ class Simulation {
       pair_force_effects_;
   std::vector<ActiveBalls> effect_visits_;  // the after-integration effects' balls, when run in the kick's team
   std::vector<double> effect_sums_;         // and what each thread's range returned, effect by effect
+  std::vector<std::uint8_t> kick_finite_;   // per thread of a kick in the force team: 1 when what it kicked is finite
   SimulationSettings settings_;
   NeighbourSearch search_;
   std::unique_ptr<SleepControl> sleep_;  // only when settings_.sleep is given

@@ -9,7 +9,10 @@
 // between steps (sleeping, an after-step effect, an after-integration effect on
 // every ball), or the balls are fewer than the fusing threshold, nothing is
 // fused and the runs still agree. And that the after-integration effects run in the second
-// half-kick's team (Effect::begin_after_integration) change the balls exactly as when run after it.
+// half-kick's team (Effect::begin_after_integration) change the balls exactly as when run after it,
+// and that the second half-kick run in the contact model's team (ForceTeamTail) gives exactly
+// the state of the kick in its own team, awake or half asleep, and stays in its own team where an
+// effect adds forces after the contacts.
 #include "test_hard_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -89,7 +92,8 @@ std::vector<std::unique_ptr<Effect>> gravity_and_rolling_resistance(bool apart) 
 // A loose heap of `balls` balls over a triangulated floor in a box of planes, with damping and
 // rolling resistance by sag; its top layer thrown upwards out of the domain (removals), the balls
 // sorted every third rebuild (permutations).
-Simulation heap(std::size_t balls, int threads, Extra extra, const SleepSettings& sleep = SleepSettings{0.2, 0.05, 0.3}) {
+Simulation heap(std::size_t balls, int threads, Extra extra, const SleepSettings& sleep = SleepSettings{0.2, 0.05, 0.3},
+                bool kick_in_force_team = true) {
   std::mt19937 random(11);
   std::uniform_real_distribution<double> radius(0.3, 0.5), jitter(-0.1, 0.1);
   const int per_side = 12;
@@ -109,6 +113,7 @@ Simulation heap(std::size_t balls, int threads, Extra extra, const SleepSettings
   settings.threads = threads;
   settings.skin = 0.2;
   settings.sort_interval = 3;
+  settings.kick_in_force_team = kick_in_force_team;
   if (extra != Extra::default_threshold) settings.fused_half_kick_minimum_balls = 0;  // fused at any size
   settings.domain = Box{Vector3(-1, -1, -1), Vector3(side + 1, side + 1, 0.6 + spacing * static_cast<double>(top_layer) + 3.0)};
   if (extra == Extra::sleeping || extra == Extra::sleeping_rolling_apart) settings.sleep = sleep;
@@ -190,7 +195,7 @@ TEST_CASE("run_steps fuses nothing where the velocities are read between steps o
 // list (the second layer) in two halves, and the effect's ball blocks give the whole second
 // layer to thread 1: the effect must wait for thread 0's kicks. Rolling resistance run in the
 // kick's team or, `apart`, after the kick.
-Simulation resting_and_rolling_layers(int threads, bool apart) {
+Simulation resting_and_rolling_layers(int threads, bool apart, bool kick_in_force_team = true) {
   Particles particles;
   const double radius = 0.4, spacing = 0.82, side = 40 * spacing;
   for (const double start : {0.0, side + 4.0})
@@ -201,6 +206,7 @@ Simulation resting_and_rolling_layers(int threads, bool apart) {
   settings.threads = threads;
   settings.skin = 0.2;
   settings.sleep = SleepSettings{0.05, 0.05, 0.1};
+  settings.kick_in_force_team = kick_in_force_team;
   const double cell = (side + 4.0) / 8;
   return Simulation(std::move(particles), {make_mesh_wall("floor", mixed_diagonal_grid(20, 8, cell, 3))}, damped_linear_setup(0.3),
                     gravity_and_rolling_resistance(apart), settings);
@@ -249,5 +255,83 @@ TEST_CASE("after-integration effects run in the second half-kick's team change t
     CHECK(apart.step_totals().effects_in_kick_team == 0);
     CHECK(in_team_while_half_asleep >= 100);  // steps with half the balls asleep and two threads
     CHECK(in_team.energy().dissipated.at("rolling_resistance") > 0.0);
+  }
+}
+
+TEST_CASE("the second half-kick run in the contact model's team gives the state of the kick in its own team, bit for bit",
+          "[fast][integration]") {
+  ThreadCountGuard guard;
+  // Two threads: the contacts' team and the kick's are the same size from 1,024 balls.
+  const SleepSettings sleep{0.2, 0.05, 0.3};
+  SECTION("all balls awake, rolling resistance in the kick's part or after the team") {
+    for (const Extra extra : {Extra::none, Extra::rolling_apart}) {
+      INFO("rolling resistance apart " << (extra == Extra::rolling_apart));
+      Simulation in_team = heap(2500, 2, extra, sleep, true);
+      Simulation own_team = heap(2500, 2, extra, sleep, false);
+      for (int block = 0; block < 6; ++block) {  // 0.27 s: the heap lands, loses its top layer, rolls on the floor
+        for (Simulation* simulation : {&in_team, &own_team})
+          for (int s = 0; s < 40; ++s) simulation->step();
+        require_same_state(in_team, own_team);
+      }
+      CHECK(own_team.step_totals().kicks_in_force_team == 0);
+      CHECK(in_team.step_totals().kicks_in_force_team == in_team.step_count());
+      CHECK(in_team.step_totals().effects_in_kick_team == (extra == Extra::none ? in_team.step_count() : 0));
+      CHECK(in_team.last_step_tally().ball_wall_contacts > 20);
+    }
+  }
+  SECTION("half the balls asleep: the kick split by the awake list, the effect waiting for every kick") {
+    Simulation in_team = resting_and_rolling_layers(2, false, true);
+    Simulation own_team = resting_and_rolling_layers(2, false, false);
+    std::uint64_t in_team_while_half_asleep = 0;
+    for (int block = 0; block < 12; ++block) {  // 0.5 s: the resting layer sleeps, the other rolls
+      const std::uint64_t before = in_team.step_totals().kicks_in_force_team;
+      for (Simulation* simulation : {&in_team, &own_team})
+        for (int s = 0; s < 40; ++s) simulation->step();
+      require_same_state(in_team, own_team);
+      const std::size_t asleep = in_team.sleep_control()->asleep_count();
+      if (asleep >= 1000 && in_team.particles().size() - asleep >= 1024)
+        in_team_while_half_asleep += in_team.step_totals().kicks_in_force_team - before;
+    }
+    CHECK(own_team.step_totals().kicks_in_force_team == 0);
+    CHECK(in_team_while_half_asleep >= 100);
+  }
+  SECTION("no ball-ball pairs: the kick after the ball-wall loop's blocks, split by work, not by balls") {
+    // 800 balls high in the air (indices 0 .. 799: no wall candidates) and 800 rolling on the
+    // floor, too far apart to touch: the wall blocks give thread 0 the air and part of the floor,
+    // whose balls thread 1 kicks; it must wait for thread 0's wall forces.
+    const auto scene = [](bool kick_in_force_team) {
+      Particles particles;
+      for (int i = 0; i < 1600; ++i)
+        particles.add(ball({1.1 * (i % 40 + 0.5), 1.1 * (i % 800 / 40 + 0.5), i < 800 ? 30.0 : 0.4}, 0.4, Vector3(i < 800 ? 0.0 : 2.0, 0.0, 0.0)));
+      SimulationSettings settings;
+      settings.threads = 2;
+      settings.skin = 0.2;
+      settings.kick_in_force_team = kick_in_force_team;
+      return Simulation(std::move(particles), {make_mesh_wall("floor", mixed_diagonal_grid(20, 20, 2.4, 3))}, damped_linear_setup(0.3),
+                        gravity_and_rolling_resistance(false), settings);
+    };
+    Simulation in_team = scene(true), own_team = scene(false);
+    for (int block = 0; block < 5; ++block) {
+      for (Simulation* simulation : {&in_team, &own_team})
+        for (int s = 0; s < 40; ++s) simulation->step();
+      require_same_state(in_team, own_team);
+    }
+    CHECK(in_team.last_step_tally().ball_ball_contacts == 0);
+    CHECK(in_team.last_step_tally().ball_wall_contacts >= 800);
+    CHECK(in_team.step_totals().kicks_in_force_team == in_team.step_count());
+  }
+  SECTION("an effect that adds forces after the contacts keeps the kick in its own team") {
+    EffectParameters coefficient;
+    coefficient.numbers["coefficient"] = 0.1;
+    Particles particles;
+    for (int i = 0; i < 1600; ++i) particles.add(ball({0.82 * (i % 40 + 0.5), 0.82 * (i / 40 + 0.5), 0.4}, 0.4));  // resting on the floor
+    SimulationSettings settings;
+    settings.threads = 2;
+    settings.skin = 0.2;
+    Simulation damped(std::move(particles), {make_mesh_wall("floor", mixed_diagonal_grid(8, 8, 33.0 / 8, 3))}, damped_linear_setup(0.3),
+                      effects_of(gravity(), make_effect("local_damping", coefficient)), settings);
+    for (int s = 0; s < 20; ++s) damped.step();
+    CHECK(damped.step_totals().kicks_in_force_team == 0);
+    CHECK(damped.last_step_tally().ball_wall_contacts > 1000);
   }
 }
