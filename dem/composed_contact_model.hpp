@@ -38,6 +38,35 @@ struct PairKey {
   auto operator<=>(const PairKey&) const = default;
 };
 
+// What a thread's share of the ball-ball contacts adds up, and of the ball-wall contacts; summed
+// over a team by OpenMP reductions, member by member.
+struct PairLoopSums {
+  DissipationTally dissipation;
+  double elastic = 0.0;  // J
+  std::size_t contacts = 0;
+  PairLoopSums& operator+=(const PairLoopSums& other) {
+    dissipation += other.dissipation;
+    elastic += other.elastic;
+    contacts += other.contacts;
+    return *this;
+  }
+};
+#pragma omp declare reduction(+ : PairLoopSums : omp_out += omp_in)
+struct WallLoopSums {
+  DissipationTally dissipation;
+  double elastic = 0.0;  // J
+  std::size_t contacts = 0, overflow = 0, dropped = 0;
+  WallLoopSums& operator+=(const WallLoopSums& other) {
+    dissipation += other.dissipation;
+    elastic += other.elastic;
+    contacts += other.contacts;
+    overflow += other.overflow;
+    dropped += other.dropped;
+    return *this;
+  }
+};
+#pragma omp declare reduction(+ : WallLoopSums : omp_out += omp_in)
+
 template <class Law>
 class ComposedContactModel final : public ContactModel {
   using History = typename Law::History;
@@ -367,16 +396,12 @@ class ComposedContactModel final : public ContactModel {
     exclusion_version_ = exclusion_->version();
   }
 
-  struct PairLoopSums {  // what a thread's share of the ball-ball contacts adds up
-    DissipationTally dissipation;
-    double elastic = 0.0;  // J
-    std::size_t contacts = 0;
-  };
   static std::size_t pairs_to_evaluate(const NeighbourSearch& search, bool measure_energy);
   void prepare_ball_ball(std::size_t n, std::size_t pair_count, int threads);
   void ball_ball_share(Particles& p, const NeighbourSearch& search, std::size_t pair_count, double dt, bool measure_energy,
                        PairLoopSums& sums);
   void compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy, ContactStepTally& tally);
+  static void book_ball_ball(const PairLoopSums& sums, ContactStepTally& tally);
   template <bool Excluding>
   std::size_t list_touching_pairs(std::size_t begin, std::size_t end, const Particles& p, const std::int32_t* __restrict first,
                                   const std::int32_t* __restrict second, std::int32_t* __restrict listed, double& released);
@@ -394,11 +419,6 @@ class ComposedContactModel final : public ContactModel {
     MeshContactScratch scratch;
     std::array<WallContactRecord, WallContactTable::capacity> records;
     std::array<History, WallContactTable::capacity> histories;
-  };
-  struct WallLoopSums {  // what a ball-wall loop adds up
-    DissipationTally dissipation;
-    double elastic = 0.0;  // J
-    std::size_t contacts = 0, overflow = 0, dropped = 0;
   };
   void ball_wall_of_reachable(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls, double dt,
                               bool measure_energy, const std::uint8_t* asleep, WallLoopSums& sums);

@@ -205,20 +205,17 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
   const std::size_t pair_count = pairs_to_evaluate(search, measure_energy);
   const int threads = thread_count_for(pair_count);
   prepare_ball_ball(p.size(), pair_count, threads);
-  DissipationTally dissipation;
-  double elastic = 0;
-  std::size_t contacts = 0;
-#pragma omp parallel num_threads(threads) reduction(+ : dissipation, elastic, contacts)
-  {
-    PairLoopSums sums;
-    ball_ball_share(p, search, pair_count, dt, measure_energy, sums);
-    dissipation += sums.dissipation;
-    elastic += sums.elastic;
-    contacts += sums.contacts;
-  }
-  tally.dissipation += dissipation;
-  tally.elastic_energy += elastic;
-  tally.ball_ball_contacts += contacts;
+  PairLoopSums sums;
+#pragma omp parallel num_threads(threads) reduction(+ : sums)
+  ball_ball_share(p, search, pair_count, dt, measure_energy, sums);
+  book_ball_ball(sums, tally);
+}
+
+template <class Law>
+void ComposedContactModel<Law>::book_ball_ball(const PairLoopSums& sums, ContactStepTally& tally) {
+  tally.dissipation += sums.dissipation;
+  tally.elastic_energy += sums.elastic;
+  tally.ball_ball_contacts += sums.contacts;
 }
 
 // Both force loops in one team where they would get teams of the same size: the ball-ball share,
@@ -232,34 +229,20 @@ void ComposedContactModel<Law>::compute_in_one_team(Particles& p, const Neighbou
                                                     bool measure_energy, ContactStepTally& tally, const std::uint8_t* asleep,
                                                     std::size_t pair_count, int threads, ForceTeamTail* tail) {
   prepare_ball_ball(p.size(), pair_count, threads);
-  DissipationTally pair_dissipation, wall_dissipation;
-  double pair_elastic = 0, wall_elastic = 0;
-  std::size_t pair_contacts = 0, wall_contacts = 0, overflow = 0, dropped = 0;
-#pragma omp parallel num_threads(threads) reduction(+ : pair_dissipation, pair_elastic, pair_contacts, wall_dissipation, wall_elastic, \
-                                                        wall_contacts, overflow, dropped)
+  PairLoopSums pair_sums;
+  WallLoopSums wall_sums;
+#pragma omp parallel num_threads(threads) reduction(+ : pair_sums, wall_sums)
   {
-    PairLoopSums pairs;
-    ball_ball_share(p, search, pair_count, dt, measure_energy, pairs);
-    pair_dissipation += pairs.dissipation;
-    pair_elastic += pairs.elastic;
-    pair_contacts += pairs.contacts;
+    ball_ball_share(p, search, pair_count, dt, measure_energy, pair_sums);
 #pragma omp barrier
-    WallLoopSums local;
-    ball_wall_share(p, search, walls, dt, measure_energy, asleep, local);
-    wall_dissipation += local.dissipation;
-    wall_elastic += local.elastic;
-    wall_contacts += local.contacts;
-    overflow += local.overflow;
-    dropped += local.dropped;
+    ball_wall_share(p, search, walls, dt, measure_energy, asleep, wall_sums);
     if (tail != nullptr) {
 #pragma omp barrier
       tail->run(static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
     }
   }
-  tally.dissipation += pair_dissipation;
-  tally.elastic_energy += pair_elastic;
-  tally.ball_ball_contacts += pair_contacts;
-  book_ball_wall(WallLoopSums{wall_dissipation, wall_elastic, wall_contacts, overflow, dropped}, tally);
+  book_ball_ball(pair_sums, tally);
+  book_ball_wall(wall_sums, tally);
 }
 
 }  // namespace talus::dem

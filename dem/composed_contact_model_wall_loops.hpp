@@ -237,28 +237,14 @@ template <class Law>
 void ComposedContactModel<Law>::ball_wall_in_blocks(Particles& p, const NeighbourSearch& search, const std::vector<Wall>& walls,
                                                     double dt, bool measure_energy, const std::uint8_t* asleep, int threads,
                                                     WallLoopSums& sums, ForceTeamTail* tail) {
-  DissipationTally dissipation;
-  double elastic = 0;
-  std::size_t contacts = 0, overflow = 0, dropped = 0;
-#pragma omp parallel reduction(+ : dissipation, elastic, contacts, overflow, dropped) num_threads(threads)
+#pragma omp parallel reduction(+ : sums) num_threads(threads)
   {
-    WallLoopSums local;
-    ball_wall_share(p, search, walls, dt, measure_energy, asleep, local);
-    dissipation += local.dissipation;
-    elastic += local.elastic;
-    contacts += local.contacts;
-    overflow += local.overflow;
-    dropped += local.dropped;
+    ball_wall_share(p, search, walls, dt, measure_energy, asleep, sums);
     if (tail != nullptr) {
 #pragma omp barrier
       tail->run(static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
     }
   }
-  sums.dissipation = dissipation;
-  sums.elastic = elastic;
-  sums.contacts = contacts;
-  sums.overflow = overflow;
-  sums.dropped = dropped;
 }
 
 template <class Law>
