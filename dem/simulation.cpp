@@ -167,10 +167,6 @@ void Simulation::run_steps(std::uint64_t steps) {
 // velocities before it: no sleeping (its update reads the speeds), no after-step effect, and
 // after-integration effects only that work on one list of balls (those balls are kicked now and
 // the effects run on them, as in step()). Returns false, changing nothing, otherwise.
-bool Simulation::second_half_kick_can_wait() const {
-  return !sleep_ && after_step_effects_.empty() && particles_.size() >= settings_.fused_half_kick_minimum_balls;
-}
-
 bool Simulation::defer_second_half_kick() {
   if (!second_half_kick_can_wait()) return false;
   const std::vector<std::int32_t>* listed = nullptr;
@@ -183,6 +179,12 @@ bool Simulation::defer_second_half_kick() {
   kicked_ = listed;
   kick_pending_ = true;
   return true;
+}
+
+// The conditions of defer_second_half_kick but for its effects' lists (whose table the next force
+// computation may lay out anew): where they fail, the kick cannot wait for the next step.
+bool Simulation::second_half_kick_can_wait() const {
+  return !sleep_ && after_step_effects_.empty() && particles_.size() >= settings_.fused_half_kick_minimum_balls;
 }
 
 void Simulation::run_after_integration_effects() {
