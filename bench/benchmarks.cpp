@@ -27,8 +27,9 @@ void print_run(const TimedRun& run) {
   std::printf("balls: %zu at start, %zu at end of the timed steps\n", run.balls_at_start, run.balls_at_end);
   std::printf("set-up: %.2f s, settling: %.2f s (untimed)\n", run.setup_seconds, run.settle_seconds);
   std::printf("timed: %ld steps in %.3f s, %llu neighbour rebuilds, %llu second half-kicks fused into the next step's first, %llu run in "
-              "the contact team\n", run.steps, run.seconds, static_cast<unsigned long long>(run.rebuilds),
-              static_cast<unsigned long long>(run.fused_half_kicks), static_cast<unsigned long long>(run.kicks_in_force_team));
+              "the contact team, %llu first half-steps in the last step's contact team\n", run.steps, run.seconds,
+              static_cast<unsigned long long>(run.rebuilds), static_cast<unsigned long long>(run.fused_half_kicks),
+              static_cast<unsigned long long>(run.kicks_in_force_team), static_cast<unsigned long long>(run.first_half_steps_in_force_team));
   std::printf("per step, mean: %.0f ball-ball contacts of %.0f listed pairs, %.0f ball-wall contacts\n", run.mean_ball_ball_contacts,
               run.mean_pairs, run.mean_ball_wall_contacts);
   std::printf("end state: kinetic energy %.6g J, position checksum %.17g m\n", run.kinetic_energy, run.position_checksum);

@@ -113,6 +113,7 @@ TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   run.particle_steps = after.particle_steps - before.particle_steps;
   run.fused_half_kicks = after.fused_half_kicks - before.fused_half_kicks;
   run.kicks_in_force_team = after.kicks_in_force_team - before.kicks_in_force_team;
+  run.first_half_steps_in_force_team = after.first_half_steps_in_force_team - before.first_half_steps_in_force_team;
   const double ball_ball = after.ball_ball_contacts - before.ball_ball_contacts;
   const double ball_wall = after.ball_wall_contacts - before.ball_wall_contacts;
   const double pairs = after.listed_pairs - before.listed_pairs;

@@ -75,6 +75,7 @@ struct TimedRun {
   std::uint64_t rebuilds = 0;            // during the timed steps
   std::uint64_t fused_half_kicks = 0;    // timed steps whose second half-kick was done in the next step's first half-step
   std::uint64_t kicks_in_force_team = 0; // timed steps whose second half-kick ran in the contact model's team
+  std::uint64_t first_half_steps_in_force_team = 0;  // timed steps whose first half-step ran in the last step's contact team
   double mean_ball_ball_contacts = 0, mean_ball_wall_contacts = 0;  // per step, timed steps
   double mean_pairs = 0;                 // ball-ball pairs in the neighbour lists, per step
   double position_checksum = 0;          // sum of all coordinates at the end: equal runs give equal sums

@@ -82,9 +82,10 @@ struct ContactStepTally {
 class ForceTeamTail {
  public:
   virtual ~ForceTeamTail() = default;
-  // On one thread, before the team starts and after what the force computation lays out first
-  // (the wall-contact table's slots and reachable balls), before any force: whether the tail runs
-  // in a team of `threads`; if so, it is made ready for it.
+  // On one thread, before the tail's team starts and after what the force computation lays out
+  // first (the wall-contact table's slots and reachable balls): whether the tail runs in a team of
+  // `threads`; if so, it is made ready for it. It must read no force: where the ball-ball loop runs
+  // in a team of its own, its forces are already summed when this is called; elsewhere none is.
   virtual bool begin(int threads) = 0;
   // On each thread of the team, after a barrier that follows the last force.
   virtual void run(std::size_t thread, std::size_t team) = 0;

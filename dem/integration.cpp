@@ -63,11 +63,6 @@ constexpr std::size_t claimed_chunk_balls = 128;
 // 7 % (bench/RESULTS.md, issue 8, session 14).
 constexpr std::size_t claimed_block_limit_balls = 32768;
 
-// This thread's block of the n balls (or listed balls): the partition the loops over balls share.
-std::pair<std::size_t, std::size_t> thread_block(std::size_t n) {
-  return ball_block(n, static_cast<std::size_t>(omp_get_thread_num()), static_cast<std::size_t>(omp_get_num_threads()));
-}
-
 // Listed: the balls are listed[begin, end) (the awake ones, when balls
 // sleep), and force and torque are left for compute_forces to clear (the
 // sleepers' too); otherwise the balls begin..end-1.
@@ -171,87 +166,114 @@ double kick(std::size_t begin, std::size_t end, double half, double* __restrict 
 }  // namespace
 
 bool Simulation::first_half_step() {
-  const std::size_t n = particles_.size();
+  const FirstHalfStepPlan plan = plan_first_half_step();
+  HalfStepOutcome outcome;
+#pragma omp parallel num_threads(plan.threads)
+  {
+    const HalfStepOutcome share = first_half_step_share(plan, static_cast<std::size_t>(omp_get_thread_num()),
+                                                        static_cast<std::size_t>(omp_get_num_threads()));
+#pragma omp critical(talus_half_step)
+    outcome.combine(share);
+  }
+  return finish_first_half_step(plan, outcome);
+}
+
+void Simulation::HalfStepOutcome::combine(const HalfStepOutcome& other) {
+  for (int c = 0; c < 3; ++c) {
+    low[c] = std::min(low[c], other.low[c]);
+    high[c] = std::max(high[c], other.high[c]);
+  }
+  largest_displacement_squared = std::max(largest_displacement_squared, other.largest_displacement_squared);
+  finite = finite && other.finite;
+}
+
+Simulation::FirstHalfStepPlan Simulation::plan_first_half_step() {
+  FirstHalfStepPlan plan;
+  plan.listed = sleep_ ? sleep_->awake().data() : nullptr;
+  plan.count = sleep_ ? sleep_->awake().size() : particles_.size();
+  plan.check_moved = search_.reference_positions().size() == particles_.size();
+  // The domain test, only when a ball can have left the domain without moving half the skin
+  // (otherwise this step rebuilds the lists, which removes it): most steps skip the box.
+  plan.bounds = settings_.domain && (domain_near_ || !plan.check_moved);
+  // The last step's second half-kick, when it was left to this pass (never with sleeping balls),
+  // except for the balls it already kicked (ascending): their after-integration effects ran.
+  plan.pending = kick_pending_;
+  plan.kicked = plan.pending && kicked_ ? kicked_->data() : nullptr;
+  plan.kicked_count = plan.pending && kicked_ ? kicked_->size() : 0;
+  kick_pending_ = false;
+  plan.threads = thread_count_for(plan.count);
+  return plan;
+}
+
+// One thread's block of the first half-step: the kernel on it, with the pending half-kick or
+// without it, by chunks whose lines are claimed first where several threads share the step.
+Simulation::HalfStepOutcome Simulation::first_half_step_share(const FirstHalfStepPlan& plan, std::size_t thread, std::size_t team) {
   const double half = 0.5 * dt_, dt = dt_;
-  const Box* domain = settings_.domain ? &*settings_.domain : nullptr;
-  const std::vector<Vector3>& reference = search_.reference_positions();
-  const bool check_moved = reference.size() == n;
-  const double limit_squared = 0.25 * search_.skin() * search_.skin();
   double* x = components(particles_.position);
   double* v = components(particles_.velocity);
   double* w = components(particles_.spin);
   double* f = components(particles_.force);
   double* t = components(particles_.torque);
-  const double* x0 = check_moved ? components(reference) : nullptr;
+  const double* x0 = plan.check_moved ? components(search_.reference_positions()) : nullptr;
   const double* inverse_mass = particles_.inverse_mass.data();
   const double* inverse_inertia = particles_.inverse_inertia.data();
-  const bool accelerated = accelerated_;
   const double* mass = particles_.mass.data();
   const double* acceleration = uniform_acceleration_.data();
-  double low[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, high[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  double largest = 0.0;
-  bool finite = true;
-  const std::int32_t* listed = sleep_ ? sleep_->awake().data() : nullptr;
-  const std::size_t count = sleep_ ? sleep_->awake().size() : n;
-  // The last step's second half-kick, when it was left to this pass (never with sleeping balls),
-  // except for the balls it already kicked (ascending): their after-integration effects ran.
-  const bool pending = kick_pending_;
-  const std::int32_t* kicked = pending && kicked_ ? kicked_->data() : nullptr;
-  const std::size_t kicked_count = pending && kicked_ ? kicked_->size() : 0;
-  kick_pending_ = false;
-  // The domain test, only when a ball can have left the domain without moving half the skin
-  // (otherwise this step rebuilds the lists, which removes it): most steps skip the box.
-  const bool bounds = domain != nullptr && (domain_near_ || !check_moved);
-  // The kernel on the balls [begin, end), with the pending half-kick or without it; `next`: the
-  // first entry of `kicked` not before `begin`.
+  const std::int32_t* listed = plan.listed;
+  // The kernel on the balls [begin, end); `next`: the first entry of `kicked` not before `begin`.
   const auto kernel = [&](std::size_t begin, std::size_t end, std::size_t& next) {
-    return with_flag(check_moved, [&](auto displacement) {
-      return with_flag(bounds, [&](auto bounded) {
+    return with_flag(plan.check_moved, [&](auto displacement) {
+      return with_flag(plan.bounds, [&](auto bounded) {
         if (listed) return kick_drift_clear<displacement, true, false, bounded>(begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, listed);
-        return with_flag(accelerated, [&](auto with_acceleration) {
-          return with_flag(pending, [&](auto with_kick) {
+        return with_flag(accelerated_, [&](auto with_acceleration) {
+          return with_flag(plan.pending, [&](auto with_kick) {
             return kick_drift_clear<displacement, false, with_acceleration, bounded, with_kick>(
-                begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, nullptr, mass, acceleration, kicked, kicked_count, &next);
+                begin, end, half, dt, x, v, w, f, t, inverse_mass, inverse_inertia, x0, nullptr, mass, acceleration, plan.kicked,
+                plan.kicked_count, &next);
           });
         });
       });
     });
   };
-#pragma omp parallel num_threads(thread_count_for(count))
-  {
-    const std::pair<std::size_t, std::size_t> block = thread_block(count);
-    // With several threads, the block goes by chunks, each chunk's lines claimed just before the
-    // kernel writes them (while they stay in the L1 cache: claimed for the whole block at once,
-    // the 200,000-ball block's columns were fetched twice). Listed (awake) balls lie scattered.
-    const bool claiming = !listed && omp_get_num_threads() > 1 && block.second - block.first <= claimed_block_limit_balls;
-    const std::size_t chunk = claiming ? claimed_chunk_balls : std::max<std::size_t>(block.second - block.first, 1);
-    std::size_t next_kicked = static_cast<std::size_t>(std::lower_bound(kicked, kicked + kicked_count, static_cast<std::int64_t>(block.first)) - kicked);
-    HalfStepFlags flags;
-    for (std::size_t begin = block.first; begin < block.second; begin += chunk) {
-      const std::size_t end = std::min(block.second, begin + chunk);
-      if (claiming)
-        for (double* column : {x, v, w, f, t}) claim_for_writing(column, 3 * begin, 3 * end);
-      flags.merge(kernel(begin, end, next_kicked));
-    }
-#pragma omp critical(talus_half_step)
-    {
-      for (int c = 0; c < 3; ++c) {
-        low[c] = std::min(low[c], flags.low[c]);
-        high[c] = std::max(high[c], flags.high[c]);
-      }
-      largest = std::max(largest, flags.largest_displacement_squared);
-      finite = finite && flags.finite();
-    }
+  const std::pair<std::size_t, std::size_t> block = ball_block(plan.count, thread, team);
+  // With several threads, the block goes by chunks, each chunk's lines claimed just before the
+  // kernel writes them (while they stay in the L1 cache: claimed for the whole block at once,
+  // the 200,000-ball block's columns were fetched twice). Listed (awake) balls lie scattered.
+  const bool claiming = !listed && team > 1 && block.second - block.first <= claimed_block_limit_balls;
+  const std::size_t chunk = claiming ? claimed_chunk_balls : std::max<std::size_t>(block.second - block.first, 1);
+  const std::int32_t* kicked = plan.kicked;
+  std::size_t next_kicked =
+      static_cast<std::size_t>(std::lower_bound(kicked, kicked + plan.kicked_count, static_cast<std::int64_t>(block.first)) - kicked);
+  HalfStepFlags flags;
+  for (std::size_t begin = block.first; begin < block.second; begin += chunk) {
+    const std::size_t end = std::min(block.second, begin + chunk);
+    if (claiming)
+      for (double* column : {x, v, w, f, t}) claim_for_writing(column, 3 * begin, 3 * end);
+    flags.merge(kernel(begin, end, next_kicked));
   }
+  HalfStepOutcome outcome;
+  for (int c = 0; c < 3; ++c) {
+    outcome.low[c] = flags.low[c];
+    outcome.high[c] = flags.high[c];
+  }
+  outcome.largest_displacement_squared = flags.largest_displacement_squared;
+  outcome.finite = flags.finite();
+  return outcome;
+}
+
+// After the team: a non-finite state stops the run, a ball outside the domain asks for a rebuild;
+// true when some ball moved more than half the skin since the last rebuild (or none was built).
+bool Simulation::finish_first_half_step(const FirstHalfStepPlan& plan, const HalfStepOutcome& outcome) {
   // Before the removal of balls outside the domain (a NaN position is outside every box) and
   // before the contacts pass it to the neighbours: the ball named is the one that went wrong.
-  if (!finite) report_non_finite();
-  forces_cleared_ = listed == nullptr;
-  if (bounds && count > 0)
+  if (!outcome.finite) report_non_finite();
+  forces_cleared_ = plan.listed == nullptr;
+  const Box* domain = settings_.domain ? &*settings_.domain : nullptr;
+  if (plan.bounds && plan.count > 0)
     for (int c = 0; c < 3; ++c)
-      if (!(low[c] >= domain->low[c] && high[c] <= domain->high[c])) rebuild_requested_ = true;
-  const bool moved = largest > limit_squared;
-  return moved || !check_moved;
+      if (!(outcome.low[c] >= domain->low[c] && outcome.high[c] <= domain->high[c])) rebuild_requested_ = true;
+  const double limit_squared = 0.25 * search_.skin() * search_.skin();
+  return outcome.largest_displacement_squared > limit_squared || !plan.check_moved;
 }
 
 bool Simulation::second_half_step() {
@@ -332,11 +354,27 @@ bool Simulation::KickInForceTeam::begin(int threads) {
                    : s.plan_second_half_kick(nullptr, s.particles_.size(), false);
   if (plan_.threads != threads) return false;
   s.kick_finite_.assign(static_cast<std::size_t>(threads), 1);  // a thread the team does not get kicks nothing
+  // The next first half-step only where every after-integration effect runs in the team: each
+  // thread's effects change only the balls of its own block, which its half-step then moves.
+  // (No sleeping: the kick and the half-step split the same balls, 0 .. n - 1, into the same blocks.)
+  s.first_half_step_done_.reset();
+  if (next_first_half_step_ && plan_.effects == s.after_integration_effects_.size()) {
+    const FirstHalfStepPlan next = s.plan_first_half_step();
+    if (next.threads == threads && next.listed == nullptr && !next.pending) {
+      s.first_half_step_done_ = next;
+      s.first_half_step_outcomes_.assign(static_cast<std::size_t>(threads), HalfStepOutcome{});
+    }
+  }
   return true;
 }
 
 void Simulation::KickInForceTeam::run(std::size_t thread, std::size_t team) {
-  simulation_.kick_finite_[thread] = simulation_.second_half_kick_share(plan_, thread, team);
+  Simulation& s = simulation_;
+  const bool finite = s.second_half_kick_share(plan_, thread, team);
+  s.kick_finite_[thread] = finite;
+  // A block whose kick went wrong is not moved on, so that report_non_finite names the ball as it
+  // was after the kick; its outcome stays finite, as the kick's finish reports first.
+  if (s.first_half_step_done_ && finite) s.first_half_step_outcomes_[thread] = s.first_half_step_share(*s.first_half_step_done_, thread, team);
 }
 
 bool Simulation::KickInForceTeam::finish() {

@@ -122,13 +122,14 @@ bool Simulation::compute_forces(double dt, bool measure_energy, ForceTeamTail* t
 void Simulation::step(bool measure_energy) { advance(measure_energy, false); }
 
 void Simulation::advance(bool measure_energy, bool next_step_follows) {
-  const bool moved = first_half_step();
+  const bool moved = first_half_step_done_ ? finish_first_half_step_done_in_team() : first_half_step();
   time_ += dt_;
   remove_walls_due();
   if (rebuild_requested_ || !pending_removals_.empty() || moved) rebuild();
   // The second half-kick in the contact model's team where it can (one parallel region a step
-  // less), unless the next step's first half-step may do it.
-  KickInForceTeam kick_in_force_team(*this);
+  // less), unless the next step's first half-step may do it; in run_steps, the next step's first
+  // half-step after it where nothing reads the state between the steps (one region less again).
+  KickInForceTeam kick_in_force_team(*this, next_step_follows && first_half_step_can_join_kick());
   const bool may_wait = next_step_follows && second_half_kick_can_wait();
   if (compute_forces(dt_, measure_energy, may_wait || !settings_.kick_in_force_team ? nullptr : &kick_in_force_team)) {
     ++totals_.kicks_in_force_team;
@@ -185,6 +186,23 @@ bool Simulation::defer_second_half_kick() {
 // computation may lay out anew): where they fail, the kick cannot wait for the next step.
 bool Simulation::second_half_kick_can_wait() const {
   return !sleep_ && after_step_effects_.empty() && particles_.size() >= settings_.fused_half_kick_minimum_balls;
+}
+
+// What advance() does between one step's second half-kick and the next step's first half-step
+// when the latter runs in the contact model's team: the step's count and totals, nothing that
+// reads or changes the balls (no sleeping, no after-step effect).
+bool Simulation::first_half_step_can_join_kick() const {
+  return !sleep_ && after_step_effects_.empty() && particles_.size() < settings_.fused_half_kick_minimum_balls;
+}
+
+// The first half-step done in the last step's contact team, finished where it would have run.
+bool Simulation::finish_first_half_step_done_in_team() {
+  HalfStepOutcome outcome;
+  for (const HalfStepOutcome& share : first_half_step_outcomes_) outcome.combine(share);
+  const FirstHalfStepPlan plan = *first_half_step_done_;
+  first_half_step_done_.reset();
+  ++totals_.first_half_steps_in_force_team;
+  return finish_first_half_step(plan, outcome);
 }
 
 void Simulation::run_after_integration_effects() {

@@ -12,6 +12,7 @@
 #include "dem/neighbour_search.hpp"
 #include "dem/sleeping.hpp"
 
+#include <cmath>
 #include <map>
 #include <memory>
 #include <optional>
@@ -54,7 +55,10 @@ struct SimulationSettings {
   // The second half-kick (and the after-integration effects that can join it) runs in the contact
   // model's team after its forces, where no effect adds forces after the contacts and the teams
   // would be the same size: a parallel region a step less (bench/RESULTS.md, issue 8, session 20).
-  // false: in a team of its own. The results are the same bit for bit either way.
+  // In run_steps, below fused_half_kick_minimum_balls, the next step's first half-step follows it
+  // in that team where nothing reads the state between the two steps (one region a step, not two:
+  // bench/RESULTS.md, issue 8, session 21). false: each in a team of its own. The results are the
+  // same bit for bit either way.
   bool kick_in_force_team = true;
 };
 
@@ -85,7 +89,9 @@ class Simulation {
   // velocities between two of them (no sleeping balls, no after-step effect, after-integration
   // effects only that work on a list of balls) each step's second half-kick is done inside the
   // next step's first half-step: one pass over the balls' columns instead of two (from
-  // SimulationSettings::fused_half_kick_minimum_balls balls on).
+  // SimulationSettings::fused_half_kick_minimum_balls balls on). Below that, where nothing reads
+  // the state between two steps (no sleeping balls, no after-step effect), the next step's first
+  // half-step follows the second half-kick in the contact model's team (kick_in_force_team).
   void run_steps(std::uint64_t steps);
 
   double time() const { return time_; }
@@ -109,6 +115,7 @@ class Simulation {
     std::uint64_t fused_half_kicks = 0;  // steps whose second half-kick run_steps left to the next step's first half-step
     std::uint64_t effects_in_kick_team = 0;  // steps whose after-integration effects ran in the second half-kick's team
     std::uint64_t kicks_in_force_team = 0;   // steps whose second half-kick ran in the contact model's team
+    std::uint64_t first_half_steps_in_force_team = 0;  // steps whose first half-step ran in the last step's contact team
   };
   const StepTotals& step_totals() const { return totals_; }
   // Wall contacts left out over the run because a ball touched more patches than it has slots for.
@@ -141,17 +148,39 @@ class Simulation {
     std::size_t effects = 0;     // after-integration effects run in its team (0: none, or not all can)
     bool wait_for_kicks = false; // a barrier between the kicks and the effects
   };
-  // The second half-kick of the active balls run in the force computation's team (ForceTeamTail);
-  // made on the stack for each step, so a moved Simulation holds no pointer to itself.
+  // A first half-step as planned before its team starts (dem/integration.cpp).
+  struct FirstHalfStepPlan {
+    const std::int32_t* listed = nullptr;  // the awake balls, when balls sleep (nullptr: 0 .. count - 1)
+    std::size_t count = 0;
+    bool check_moved = false;  // the neighbour lists have reference positions to measure displacements from
+    bool bounds = false;       // the box around the positions is found (the domain test)
+    bool pending = false;      // the last step's second half-kick is done in the same pass
+    const std::int32_t* kicked = nullptr;  // except for these balls (ascending), already kicked
+    std::size_t kicked_count = 0;
+    int threads = 1;
+  };
+  // What a thread's share of the first half-step found: the box around its positions, the largest
+  // squared displacement since the last rebuild (m^2), and whether its new state is finite.
+  struct HalfStepOutcome {
+    double low[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, high[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double largest_displacement_squared = 0.0;
+    bool finite = true;
+    void combine(const HalfStepOutcome& other);
+  };
+  // The second half-kick of the active balls run in the force computation's team (ForceTeamTail)
+  // and, where run_steps' next step follows and nothing reads the state between the two steps,
+  // the next step's first half-step after it, each thread on its own ball block (the balls it has
+  // just kicked); made on the stack for each step, so a moved Simulation holds no pointer to itself.
   class KickInForceTeam final : public ForceTeamTail {
    public:
-    explicit KickInForceTeam(Simulation& simulation) : simulation_(simulation) {}
+    KickInForceTeam(Simulation& simulation, bool next_first_half_step) : simulation_(simulation), next_first_half_step_(next_first_half_step) {}
     bool begin(int threads) override;
     void run(std::size_t thread, std::size_t team) override;
     bool finish();  // after the team: whether the after-integration effects ran in it (or there are none)
 
    private:
     Simulation& simulation_;
+    bool next_first_half_step_;  // wanted; begin() says whether it runs
     KickPlan plan_;
   };
 
@@ -159,6 +188,11 @@ class Simulation {
   bool compute_forces(double dt, bool measure_energy, ForceTeamTail* tail = nullptr);
   void advance(bool measure_energy, bool next_step_follows);  // one step; the second argument: run_steps' next step comes at once
   bool first_half_step();  // true when some ball moved more than half the skin since the last rebuild
+  FirstHalfStepPlan plan_first_half_step();
+  HalfStepOutcome first_half_step_share(const FirstHalfStepPlan& plan, std::size_t thread, std::size_t team);
+  bool finish_first_half_step(const FirstHalfStepPlan& plan, const HalfStepOutcome& outcome);  // first_half_step's result
+  bool first_half_step_can_join_kick() const;  // nothing reads the state between this step and the next
+  bool finish_first_half_step_done_in_team();
   bool second_half_step();  // true when the after-integration effects ran in its team (or there are none)
   bool defer_second_half_kick();  // true when the step's second half-kick is left to the next first half-step
   // Of those balls alone, with the after-integration effects in the same team where they can
@@ -192,6 +226,10 @@ class Simulation {
   std::vector<ActiveBalls> effect_visits_;  // the after-integration effects' balls, when run in the kick's team
   std::vector<double> effect_sums_;         // and what each thread's range returned, effect by effect
   std::vector<std::uint8_t> kick_finite_;   // per thread of a kick in the force team: 1 when what it kicked is finite
+  // The next step's first half-step, when done in this step's contact team: its plan and each
+  // thread's outcome, which the next step finishes where it would have run the half-step.
+  std::optional<FirstHalfStepPlan> first_half_step_done_;
+  std::vector<HalfStepOutcome> first_half_step_outcomes_;
   SimulationSettings settings_;
   NeighbourSearch search_;
   std::unique_ptr<SleepControl> sleep_;  // only when settings_.sleep is given

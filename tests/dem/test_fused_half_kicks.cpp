@@ -12,7 +12,8 @@
 // half-kick's team (Effect::begin_after_integration) change the balls exactly as when run after it,
 // and that the second half-kick run in the contact model's team (ForceTeamTail) gives exactly
 // the state of the kick in its own team, awake or half asleep, and stays in its own team where an
-// effect adds forces after the contacts.
+// effect adds forces after the contacts; and that run_steps' next first half-step run in that team
+// after the kick gives the state of as many step() calls.
 #include "test_hard_support.hpp"
 
 #include <catch2/catch_test_macros.hpp>
@@ -92,8 +93,9 @@ std::vector<std::unique_ptr<Effect>> gravity_and_rolling_resistance(bool apart) 
 // A loose heap of `balls` balls over a triangulated floor in a box of planes, with damping and
 // rolling resistance by sag; its top layer thrown upwards out of the domain (removals), the balls
 // sorted every third rebuild (permutations).
+// fuse_at_any_size: run_steps fuses the half-kicks from 0 balls on (else from the default 65,536).
 Simulation heap(std::size_t balls, int threads, Extra extra, const SleepSettings& sleep = SleepSettings{0.2, 0.05, 0.3},
-                bool kick_in_force_team = true) {
+                bool kick_in_force_team = true, bool fuse_at_any_size = true) {
   std::mt19937 random(11);
   std::uniform_real_distribution<double> radius(0.3, 0.5), jitter(-0.1, 0.1);
   const int per_side = 12;
@@ -114,7 +116,7 @@ Simulation heap(std::size_t balls, int threads, Extra extra, const SleepSettings
   settings.skin = 0.2;
   settings.sort_interval = 3;
   settings.kick_in_force_team = kick_in_force_team;
-  if (extra != Extra::default_threshold) settings.fused_half_kick_minimum_balls = 0;  // fused at any size
+  if (extra != Extra::default_threshold && fuse_at_any_size) settings.fused_half_kick_minimum_balls = 0;
   settings.domain = Box{Vector3(-1, -1, -1), Vector3(side + 1, side + 1, 0.6 + spacing * static_cast<double>(top_layer) + 3.0)};
   if (extra == Extra::sleeping || extra == Extra::sleeping_rolling_apart) settings.sleep = sleep;
   const ContactSetup setup = damped_linear_setup(0.2);
@@ -142,6 +144,34 @@ void require_same_state(const Simulation& fused, const Simulation& plain) {
   const EnergyReport energy_a = fused.energy(), energy_b = plain.energy();
   REQUIRE(energy_a.dissipated.at("rolling_resistance") == energy_b.dissipated.at("rolling_resistance"));
   REQUIRE(energy_a.total() == energy_b.total());
+}
+
+// 800 balls high in the air (indices 0 .. 799: no wall candidates) and 800 rolling on the floor,
+// too far apart to touch: no ball-ball pairs, so the contact model's team is the ball-wall loop's,
+// whose blocks are split by work, not by balls.
+Simulation air_and_floor(bool kick_in_force_team) {
+  Particles particles;
+  for (int i = 0; i < 1600; ++i)
+    particles.add(ball({1.1 * (i % 40 + 0.5), 1.1 * (i % 800 / 40 + 0.5), i < 800 ? 30.0 : 0.4}, 0.4, Vector3(i < 800 ? 0.0 : 2.0, 0.0, 0.0)));
+  SimulationSettings settings;
+  settings.threads = 2;
+  settings.skin = 0.2;
+  settings.kick_in_force_team = kick_in_force_team;
+  return Simulation(std::move(particles), {make_mesh_wall("floor", mixed_diagonal_grid(20, 20, 2.4, 3))}, damped_linear_setup(0.3),
+                    gravity_and_rolling_resistance(false), settings);
+}
+
+// Steps `in_blocks` by run_steps(steps) and `one_by_one` by as many step() calls, `blocks` times,
+// requiring the same state after each block; returns the first half-steps `in_blocks` ran in the
+// contact model's team.
+std::uint64_t run_steps_against_step(Simulation& in_blocks, Simulation& one_by_one, int blocks, std::uint64_t steps) {
+  for (int block = 0; block < blocks; ++block) {
+    in_blocks.run_steps(steps);
+    for (std::uint64_t s = 0; s < steps; ++s) one_by_one.step();
+    require_same_state(in_blocks, one_by_one);
+  }
+  CHECK(one_by_one.step_totals().first_half_steps_in_force_team == 0);
+  return in_blocks.step_totals().first_half_steps_in_force_team;
 }
 }  // namespace
 
@@ -296,21 +326,9 @@ TEST_CASE("the second half-kick run in the contact model's team gives the state 
     CHECK(in_team_while_half_asleep >= 100);
   }
   SECTION("no ball-ball pairs: the kick after the ball-wall loop's blocks, split by work, not by balls") {
-    // 800 balls high in the air (indices 0 .. 799: no wall candidates) and 800 rolling on the
-    // floor, too far apart to touch: the wall blocks give thread 0 the air and part of the floor,
-    // whose balls thread 1 kicks; it must wait for thread 0's wall forces.
-    const auto scene = [](bool kick_in_force_team) {
-      Particles particles;
-      for (int i = 0; i < 1600; ++i)
-        particles.add(ball({1.1 * (i % 40 + 0.5), 1.1 * (i % 800 / 40 + 0.5), i < 800 ? 30.0 : 0.4}, 0.4, Vector3(i < 800 ? 0.0 : 2.0, 0.0, 0.0)));
-      SimulationSettings settings;
-      settings.threads = 2;
-      settings.skin = 0.2;
-      settings.kick_in_force_team = kick_in_force_team;
-      return Simulation(std::move(particles), {make_mesh_wall("floor", mixed_diagonal_grid(20, 20, 2.4, 3))}, damped_linear_setup(0.3),
-                        gravity_and_rolling_resistance(false), settings);
-    };
-    Simulation in_team = scene(true), own_team = scene(false);
+    // The wall blocks give thread 0 the air and part of the floor, whose balls thread 1 kicks; it
+    // must wait for thread 0's wall forces.
+    Simulation in_team = air_and_floor(true), own_team = air_and_floor(false);
     for (int block = 0; block < 5; ++block) {
       for (Simulation* simulation : {&in_team, &own_team})
         for (int s = 0; s < 40; ++s) simulation->step();
@@ -333,5 +351,39 @@ TEST_CASE("the second half-kick run in the contact model's team gives the state 
     for (int s = 0; s < 20; ++s) damped.step();
     CHECK(damped.step_totals().kicks_in_force_team == 0);
     CHECK(damped.last_step_tally().ball_wall_contacts > 1000);
+  }
+}
+
+TEST_CASE("run_steps runs the next step's first half-step in the contact model's team and gives the state of as many step() calls, "
+          "bit for bit", "[fast][integration]") {
+  ThreadCountGuard guard;
+  // Two threads, 1,600 balls or more: the contacts' team and the half-steps' are the same size (from 1,024
+  // balls); below the 65,536 balls from which run_steps fuses the half-kicks instead. Each thread
+  // moves on the balls it has just kicked, after rolling resistance has changed those of them that
+  // touch a wall; a rebuild, a removal or a sort between the steps finds the half-step done.
+  const SleepSettings sleep{0.2, 0.05, 0.3};
+  const std::uint64_t steps = 40;
+  SECTION("all balls awake, rolling resistance in the kick's part: every step of a block but its last") {
+    // 1,728 balls: twelve full layers, the top one thrown out of the domain.
+    Simulation in_blocks = heap(1728, 2, Extra::none, sleep, true, false);
+    Simulation one_by_one = heap(1728, 2, Extra::none, sleep, true, false);
+    CHECK(run_steps_against_step(in_blocks, one_by_one, 6, steps) == 6 * (steps - 1));  // 0.27 s: the heap lands
+    CHECK(in_blocks.step_totals().fused_half_kicks == 0);
+    CHECK(in_blocks.removed_balls().size() >= 100);              // the thrown layer left the domain
+    CHECK(in_blocks.last_step_tally().ball_wall_contacts > 20);  // rolling resistance works on the floor
+    CHECK(in_blocks.neighbour_search().rebuild_count() > 6);     // sorted (permuted) twice at least
+  }
+  SECTION("no ball-ball pairs: the half-step after the ball-wall loop's blocks, split by work") {
+    Simulation in_blocks = air_and_floor(true), one_by_one = air_and_floor(true);
+    CHECK(run_steps_against_step(in_blocks, one_by_one, 4, steps) == 4 * (steps - 1));
+    CHECK(in_blocks.last_step_tally().ball_ball_contacts == 0);
+  }
+  SECTION("where the effects or the balls' state between the steps keep it apart, nothing changes") {
+    for (const Extra extra : {Extra::rolling_apart, Extra::sleeping, Extra::speed_recorder}) {
+      INFO("case " << static_cast<int>(extra));
+      Simulation in_blocks = heap(1600, 2, extra, sleep, true, false);
+      Simulation one_by_one = heap(1600, 2, extra, sleep, true, false);
+      CHECK(run_steps_against_step(in_blocks, one_by_one, 2, steps) == 0);
+    }
   }
 }
