@@ -17,13 +17,19 @@
 #   bench/liggghts_side_by_side.sh [BUILD_DIR] [REPEATS] [SCENES]
 # BUILD_DIR defaults to build, REPEATS to 2, SCENES to "slope pile".
 # LIGGGHTS=/path/to/liggghts picks another LIGGGHTS binary (a build of your
-# own); without it the Debian package is installed if missing
-# (scripts/install-deps.sh --with-liggghts).
+# own: bench/tools/build-liggghts.sh); without it the Debian package is
+# installed if missing (scripts/install-deps.sh --with-liggghts).
+# TALUS_SKIN=M and LIGGGHTS_SKIN=M run each code at another neighbour skin (m)
+# than the scene's 0.1 m: the skin is a numerical setting, and each code has
+# its own best (RESULTS, sessions 15 and 21: 0.2 m for Talus, 0.3 m for
+# LIGGGHTS on the slope).
 set -euo pipefail
 build=${1:-build}
 repeats=${2:-2}
 scenes=${3:-slope pile}
 talus="$build/talus"
+talus_skin=(${TALUS_SKIN:+--skin "$TALUS_SKIN"})
+liggghts_skin=(${LIGGGHTS_SKIN:+--skin "$LIGGGHTS_SKIN"})
 [[ -x "$talus" ]] || { echo "liggghts_side_by_side: no $talus; build first (cmake --build $build --target talus)" >&2; exit 2; }
 if [[ -z "${LIGGGHTS:-}" ]]; then
   command -v liggghts > /dev/null || bash "$(dirname "$0")/../scripts/install-deps.sh" --with-liggghts
@@ -47,15 +53,16 @@ liggghts_rate() {
 
 # talus_rate SCENE THREADS: prints "particle-steps/s kinetic-energy checksum"
 talus_rate() {
-  "$talus" bench "$1" --threads "$2" | awk '/^end state:/ {energy = $5; checksum = $9}
+  "$talus" bench "$1" --threads "$2" "${talus_skin[@]}" | awk '/^end state:/ {energy = $5; checksum = $9}
     /^particle-steps\/s:/ {rate = $2} END {printf "%.4g %.6g %.10g\n", rate, energy, checksum}'
 }
 
 echo "machine: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; load: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "date: $(date -u +%Y-%m-%dT%H:%MZ); talus: $(git -C "$(dirname "$0")/.." rev-parse --short HEAD 2> /dev/null || echo unknown); LIGGGHTS: $LIGGGHTS"
+echo "neighbour skins (m): talus ${TALUS_SKIN:-as the scene}, LIGGGHTS ${LIGGGHTS_SKIN:-as the scene}"
 printf '%-6s %7s %4s %12s %12s %7s   %-30s %-30s\n' scene threads run talus liggghts ratio "talus end (J, m)" "liggghts end (J, m)"
 for scene in $scenes; do
-  "$talus" bench "$scene" --liggghts-deck "$work/$scene" > /dev/null
+  "$talus" bench "$scene" "${liggghts_skin[@]}" --liggghts-deck "$work/$scene" > /dev/null
   for threads in 1 2; do
     for ((r = 1; r <= repeats; ++r)); do
       read -r t_rate t_energy t_checksum < <(talus_rate "$scene" "$threads")

@@ -190,6 +190,9 @@ void define_commands(CLI::App& app, Arguments& arguments) {
   bench_command->add_option("--steps", options.steps, "Steps to time (0: the benchmark's default)")
       ->check(non_negative_integer());
   bench_command->add_option("--scale", options.scale, "Ball-count multiplier")->check(CLI::Range(1e-6, 1e6));
+  bench_command->add_option("--skin", options.skin,
+                            "Verlet skin of the neighbour lists, m (default: the benchmark's own; the LIGGGHTS deck takes it too)")
+      ->check(CLI::Range(1e-6, 1e3));
   bench_command->add_option("--sort", options.sort_interval,
                             "Spatial sort of the balls every this many neighbour rebuilds (0: never; default: the benchmark's own)")
       ->check(non_negative_integer());

@@ -156,6 +156,31 @@ TEST_CASE("talus bench --law runs a benchmark with the Hertz-Mindlin laws; an un
   CHECK(contains(unknown.output, "hertz"));
 }
 
+TEST_CASE("talus bench --skin sets the benchmark's neighbour skin and its LIGGGHTS deck's; a skin out of range exits with 2", "[fast]") {
+  const auto own = run_talus("bench slope --scale 0.05 --steps 20");
+  CHECK(contains(own.output, "skin: 0.1 m"));
+  const auto wider = run_talus("bench slope --scale 0.05 --steps 20 --skin 0.25");
+  INFO(wider.output);
+  CHECK(wider.exit_code == 0);
+  CHECK(contains(wider.output, "skin: 0.25 m"));
+  ScratchDirectory scratch;
+  const auto deck = run_talus("bench slope --scale 0.05 --skin 0.3 --liggghts-deck '" + (scratch.path() / "deck").string() + "'");
+  INFO(deck.output);
+  REQUIRE(deck.exit_code == 0);
+  std::ifstream input(scratch.path() / "deck" / "in.talus");
+  std::string line;
+  double deck_skin = 0.0;  // m, from "neighbor SKIN bin" (written to 17 digits: the same double)
+  while (std::getline(input, line))
+    if (line.rfind("neighbor ", 0) == 0) deck_skin = std::stod(line.substr(9));
+  CHECK(deck_skin == 0.3);
+  for (const char* bad : {"0", "-0.1", "wide"}) {
+    const auto refused = run_talus(std::string("bench slope --skin ") + bad);
+    INFO(refused.output);
+    CHECK(refused.exit_code == 2);
+    CHECK(contains(refused.output, "--skin"));
+  }
+}
+
 TEST_CASE("talus validate reads a [terrain] scene's rasters, and a corrupt DTM exits with 2", "[fast]") {
   ScratchDirectory scratch;
   const std::filesystem::path olinda = std::filesystem::path(TALUS_TEST_DATA_DIR) / "olinda_dem_utm25s.tif";
