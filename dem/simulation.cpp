@@ -188,9 +188,10 @@ bool Simulation::second_half_kick_can_wait() const {
   return !sleep_ && after_step_effects_.empty() && particles_.size() >= settings_.fused_half_kick_minimum_balls;
 }
 
-// What advance() does between one step's second half-kick and the next step's first half-step
-// when the latter runs in the contact model's team: the step's count and totals, nothing that
-// reads or changes the balls (no sleeping, no after-step effect).
+// Whether run_steps' next first half-step may run in this step's contact team, after the second
+// half-kick: what advance() does between the two must neither read nor change the balls. Without
+// sleeping balls and after-step effects it only counts the step. (From fused_half_kick_minimum_balls
+// balls on, run_steps fuses the kick into the next first half-step instead.)
 bool Simulation::first_half_step_can_join_kick() const {
   return !sleep_ && after_step_effects_.empty() && particles_.size() < settings_.fused_half_kick_minimum_balls;
 }

@@ -161,6 +161,16 @@ Simulation air_and_floor(bool kick_in_force_team) {
                     gravity_and_rolling_resistance(false), settings);
 }
 
+// Steps both simulations by step(), `steps` at a time, `blocks` times, requiring the same state
+// after each block.
+void step_both_and_compare(Simulation& a, Simulation& b, int blocks, int steps) {
+  for (int block = 0; block < blocks; ++block) {
+    for (Simulation* simulation : {&a, &b})
+      for (int s = 0; s < steps; ++s) simulation->step();
+    require_same_state(a, b);
+  }
+}
+
 // Steps `in_blocks` by run_steps(steps) and `one_by_one` by as many step() calls, `blocks` times,
 // requiring the same state after each block; returns the first half-steps `in_blocks` ran in the
 // contact model's team.
@@ -298,11 +308,7 @@ TEST_CASE("the second half-kick run in the contact model's team gives the state 
       INFO("rolling resistance apart " << (extra == Extra::rolling_apart));
       Simulation in_team = heap(2500, 2, extra, sleep, true);
       Simulation own_team = heap(2500, 2, extra, sleep, false);
-      for (int block = 0; block < 6; ++block) {  // 0.27 s: the heap lands, loses its top layer, rolls on the floor
-        for (Simulation* simulation : {&in_team, &own_team})
-          for (int s = 0; s < 40; ++s) simulation->step();
-        require_same_state(in_team, own_team);
-      }
+      step_both_and_compare(in_team, own_team, 6, 40);  // 0.27 s: the heap lands, loses its top layer, rolls on the floor
       CHECK(own_team.step_totals().kicks_in_force_team == 0);
       CHECK(in_team.step_totals().kicks_in_force_team == in_team.step_count());
       CHECK(in_team.step_totals().effects_in_kick_team == (extra == Extra::none ? in_team.step_count() : 0));
@@ -329,11 +335,7 @@ TEST_CASE("the second half-kick run in the contact model's team gives the state 
     // The wall blocks give thread 0 the air and part of the floor, whose balls thread 1 kicks; it
     // must wait for thread 0's wall forces.
     Simulation in_team = air_and_floor(true), own_team = air_and_floor(false);
-    for (int block = 0; block < 5; ++block) {
-      for (Simulation* simulation : {&in_team, &own_team})
-        for (int s = 0; s < 40; ++s) simulation->step();
-      require_same_state(in_team, own_team);
-    }
+    step_both_and_compare(in_team, own_team, 5, 40);
     CHECK(in_team.last_step_tally().ball_ball_contacts == 0);
     CHECK(in_team.last_step_tally().ball_wall_contacts >= 800);
     CHECK(in_team.step_totals().kicks_in_force_team == in_team.step_count());
