@@ -58,6 +58,17 @@ std::size_t ComposedContactModel<Law>::list_touching_pairs(std::size_t begin, st
   return listed_count;
 }
 
+// How many touching pairs ahead pass 2 asks for the columns of the pair it will evaluate, from how
+// many balls on. A pair's two balls lie anywhere in the columns, and once these outgrow the caches
+// (about 140 bytes a ball: 28 MB at 200,000 balls against 1 MB of L2 a core and 8 MB of L3 on the
+// development machine) each touching pair waited about 200 ns on memory. With the prefetches, on
+// two threads, the 200,000-ball block ran about 10 % faster, 50,000 balls 10 %, 10,000 balls 4 %
+// (medians of alternate runs); 16 pairs ahead gained less; one thread showed no gain above the
+// machine's noise. Below 8,192 balls (1.1 MB of columns) they cost about 1 % on one thread
+// (bench/RESULTS.md, issue 8, session 22). The results are the same bit for bit.
+inline constexpr std::size_t touching_pair_prefetch_distance = 8;
+inline constexpr std::size_t touching_pair_prefetch_minimum_balls = 8192;
+
 // Pass 2 over `count` touching pairs, adding into one thread's force and
 // torque columns. A function of its own, flattened (every call inlined), so
 // that the contact law compiles to one straight body with the columns'
@@ -109,12 +120,33 @@ template <bool Marking>
       written[c.j / buffer_unit_balls] = 1;
     }
   };
+  // The columns of the pair `touching_pair_prefetch_distance` places ahead, asked for while the
+  // core works on this one: the hardware cannot know which balls the list names next.
+  const auto prefetch = [&](std::size_t m) {
+    const auto k = static_cast<std::size_t>(listed[m]);
+    const auto i = static_cast<std::size_t>(first[k]), j = static_cast<std::size_t>(second[k]);
+    for (const std::size_t ball : {i, j}) {
+      __builtin_prefetch(position + ball);
+      __builtin_prefetch(velocity + ball);
+      __builtin_prefetch(spin + ball);
+      __builtin_prefetch(radius + ball);
+      __builtin_prefetch(mass + ball);
+      __builtin_prefetch(force + ball, 1);  // 1: for writing
+      __builtin_prefetch(torque + ball, 1);
+    }
+    __builtin_prefetch(history + k, 1);
+  };
+  const bool prefetching = p.size() >= touching_pair_prefetch_minimum_balls;
   double elastic_sum = 0.0;
   // Two contacts at a time: their evaluations are independent (the law reads no force), so the
   // core works on the second while the first waits on its square roots and divisions. The forces
   // and tallies are added in list order, as one at a time would: the same sums, bit for bit.
   std::size_t m = 0;
   for (; m + 1 < count; m += 2) {
+    if (prefetching && m + touching_pair_prefetch_distance + 1 < count) {
+      prefetch(m + touching_pair_prefetch_distance);
+      prefetch(m + touching_pair_prefetch_distance + 1);
+    }
     const Touching a = touching(static_cast<std::size_t>(listed[m])), b = touching(static_cast<std::size_t>(listed[m + 1]));
     const ContactOutput out_a = Law::evaluate(a.input, history[a.k], options_, dt, local);
     const ContactOutput out_b = Law::evaluate(b.input, history[b.k], options_, dt, local);

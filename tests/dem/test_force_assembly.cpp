@@ -138,6 +138,25 @@ TEST_CASE("contacts shared out among two to four threads are each evaluated once
   CHECK(one.back().ball_ball > 1000);
 }
 
+TEST_CASE("from the prefetch threshold on, the ball-ball loop evaluates each contact once, as on one thread", "[fast][effects]") {
+  ThreadCountGuard guard;
+  // Enough balls that pass 2 prefetches the columns of the pairs ahead: the path that runs only
+  // from the threshold on, here on one and two threads (and under CI's sanitizers).
+  const std::size_t balls = touching_pair_prefetch_minimum_balls + 8;
+  const auto run = [balls](int threads) {
+    Simulation sim = heap(balls, gravity(), threads, false, true);
+    sim.run_steps(400);  // the heap lands on the floor and settles into it
+    REQUIRE(sim.particles().size() == balls);
+    return std::make_pair(sim.last_step_tally().ball_ball_contacts, sim.particles().position);
+  };
+  const auto [one_contacts, one_positions] = run(1);
+  const auto [two_contacts, two_positions] = run(2);
+  CHECK(one_contacts > 1000);  // far more touching pairs than the prefetch distance
+  REQUIRE(one_contacts == two_contacts);
+  // Only the order of each ball's force sums differs between one and two threads: rounding.
+  REQUIRE(largest_distance(one_positions, two_positions) < 1e-9);
+}
+
 TEST_CASE("the ball-wall loop's blocks are contiguous, cover every ball once and carry equal work", "[fast][effects]") {
   // Candidates bunched at the start, as in a block whose lowest layers touch the slope.
   std::vector<std::int32_t> offsets{0};
