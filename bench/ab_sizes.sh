@@ -52,7 +52,7 @@ awk -v sizes="$sizes" '
       for (j = i; j > 1 && values[j - 1] + 0 > values[j] + 0; --j) { swap = values[j]; values[j] = values[j - 1]; values[j - 1] = swap }
     return n % 2 ? values[(n + 1) / 2] : (values[n / 2] + values[n / 2 + 1]) / 2
   }
-  { costs[$2 "," $3] = costs[$2 "," $3] " " $4; ratios[$2] = ratios[$2] " " }
+  { costs[$2 "," $3] = costs[$2 "," $3] " " $4 }
   $3 == "base" { base_cost[$1 "," $2] = $4 }
   $3 == "new" { new_cost[$1 "," $2] = $4 }
   { if (($2 "," $3) in state && state[$2 "," $3] != $5) varies[$2] = 1; state[$2 "," $3] = $5 }
