@@ -215,3 +215,24 @@ TEST_CASE("talus bench accuracy refuses an unknown knob naming the plan's knobs 
   CHECK_THAT(result.output, ContainsSubstring("no knob named 'nonsense'"));
   CHECK_THAT(result.output, ContainsSubstring("dt, future, mesh_tolerance, safety_factor"));
 }
+
+// The shipped plan is the study bench/RESULTS.md records: a knob there whose key the
+// schema lost (or that a typo misnames) would be skipped with a message, and the study
+// would silently be one knob short. So every knob of it must be available, name its
+// reference among its settings, and, where it moves one key, include the demo's own
+// value (the run the knobs share).
+TEST_CASE("the shipped study plan reads against the demo, and every knob of it is available", "[fast][accuracy]") {
+  const pipeline::StudyPlan plan = pipeline::read_study_plan(std::string(TALUS_SOURCE_DIR) + "/bench/accuracy_study.toml");
+  std::vector<std::string> names;
+  for (const auto& knob : plan.knobs) {
+    INFO("knob " << knob.name);
+    names.push_back(knob.name);
+    CHECK(knob.unavailable.empty());
+    REQUIRE(knob.settings.size() >= 2);
+    CHECK(knob.reference < knob.settings.size());
+    const auto defaults = std::count_if(knob.settings.begin(), knob.settings.end(), [](const auto& s) { return s.is_scene_default; });
+    CHECK(defaults == 1);
+  }
+  for (const char* expected : {"safety_factor", "skin", "mesh_tolerance", "ball_count", "settling_steps", "sleep", "seed"})
+    CHECK(std::find(names.begin(), names.end(), expected) != names.end());
+}
