@@ -70,6 +70,8 @@ std::string study_json(const StudyPlan& plan, const std::vector<KnobResult>& kno
            {"load_average_start", c.load_average_start},
            {"load_average_end", c.load_average_end},
            {"total_seconds", c.total_seconds},
+           {"scene_stage_seconds", number(c.stage_seconds)},
+           {"scene_stage_cpu_seconds", number(c.stage_cpu_seconds)},
            {"plan", Json{{"file", plan.file.string()}, {"scene", plan.scene.string()}, {"scenario", plan.scenario.value_or("")}, {"overrides", plan.overrides}}},
            {"knobs", Json::array()}};
   for (const auto& k : knobs) {
@@ -146,13 +148,19 @@ std::string study_markdown(const StudyPlan& plan, const std::vector<KnobResult>&
   std::string text = fmt::format(
       "# Accuracy–cost study\n\nScene {}{}, {} thread(s) per run; {}; talus {} (engine {}); {}; load average at the start {}, at the end {}; "
       "{:.0f} s in all. Wall and CPU times were measured in this one session, one run at a time; the figures plot the CPU time of "
-      "the whole run (set-up included), steadier than wall time on a shared machine.\n\n"
+      "the whole run (set-up included), steadier than wall time on a shared machine.{}\n\n"
       "Differences are against each knob's reference run (the finest setting). Analytic errors are relative to the exact values "
       "(restitution of a ball–wall and a head-on ball–ball impact in the full dashpot mode, a = 5/7 g sin θ on a 35° incline, "
       "the stopping distance under rolling resistance by sag), with the setting's time step factor, skin, stiffnesses, restitution, "
       "radius and sag.\n",
       plan.scene.filename().string(), plan.scenario ? " (scenario " + *plan.scenario + ")" : "", c.threads, c.machine, c.talus_version,
-      c.engine_fingerprint.substr(0, 12), c.date_utc, c.load_average_start, c.load_average_end, c.total_seconds);
+      c.engine_fingerprint.substr(0, 12), c.date_utc, c.load_average_start, c.load_average_end, c.total_seconds,
+      std::isnan(c.stage_seconds)
+          ? std::string()
+          : fmt::format(" The scene's own stages (ingest, mesh, packing) were made once before the knobs, in {:.1f} s of CPU, and cached: "
+                        "a run's set-up includes only the stages its setting changes, and a knob that re-packs the release (its "
+                        "settings set [release] keys) gives each run a cache of its own, so each pays for its packing.",
+                        c.stage_cpu_seconds));
   std::size_t reused = 0, runs = 0, other_engine = 0;
   for (const auto& k : knobs)
     for (const auto& s : k.settings) {

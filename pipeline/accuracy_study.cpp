@@ -7,8 +7,10 @@
 #include "dem/contact_setup.hpp"
 #include "pipeline/build_identity.hpp"
 #include "pipeline/config.hpp"
+#include "pipeline/config_schema.hpp"
 #include "pipeline/errors.hpp"
 #include "pipeline/run.hpp"
+#include "pipeline/terrain_scene.hpp"
 
 #include <fmt/chrono.h>
 #include <fmt/format.h>
@@ -124,7 +126,11 @@ class StudyRunner {
     SettingResult result;
     result.setting = setting;
     result.analytic = bench::run_analytic_cases(analytic_settings_of(config));
-    if (const auto earlier = done_.find(config.resolved_toml); earlier != done_.end()) {
+    // A knob that re-packs the release (seed, ball count, settling steps) costs mostly its
+    // packing: each of its settings runs with a stage cache of its own, so that each pays for
+    // its packing, the scene's own setting included, and none is shared with other knobs.
+    const bool repacks = repacks_release(knob);
+    if (const auto earlier = done_.find(config.resolved_toml); !repacks && earlier != done_.end()) {
       result.run_directory = earlier->second.run_directory;
       result.total_seconds = earlier->second.total_seconds;
       result.cpu_seconds = earlier->second.cpu_seconds;
@@ -135,10 +141,17 @@ class StudyRunner {
     }
     result.run_directory = "runs/" + knob.name + "-" + file_name_of(setting.label);
     const auto directory = options_.output_directory / result.run_directory;
+    // The run's own directory as its output.directory, so that the stage cache lies beside the
+    // study's runs (runs/.talus-cache), not beside the scene's default output directory, where
+    // runs of earlier studies and of the scene itself would hand this study their packings and
+    // meshes and hide what they cost. Sharing (above) compares the scenes without it.
+    overrides.push_back("output.directory=" + schema::toml_string(directory.string()));
+    SceneConfig run_config = load_scene_config(plan_.scene, overrides, plan_.scenario);
+    if (repacks) run_config.output.stage_cache = directory / ".talus-cache";
     const auto error_file = directory / "study_error.txt";  // a failed run's message, for a later --reuse-runs
     const bool reusable = options_.reuse_runs &&
                           (std::filesystem::exists(directory / "summary.json") || std::filesystem::exists(error_file)) &&
-                          text_of(directory / "resolved_config.toml") == config.resolved_toml;
+                          text_of(directory / "resolved_config.toml") == run_config.resolved_toml;
     const auto timing_file = directory / "study_timing.txt";  // the whole run's wall and CPU time, for a later --reuse-runs
     if (reusable) {
       result.reused = true;
@@ -150,7 +163,7 @@ class StudyRunner {
       const auto start = Clock::now();
       const double cpu_start = process_cpu_seconds();
       try {
-        run_scene(config, RunOptions{plan_.scene.string(), directory.string(), options_.threads, overrides});
+        run_scene(run_config, RunOptions{plan_.scene.string(), directory.string(), options_.threads, overrides});
       } catch (const RunInterrupted&) {
         throw;
       } catch (const std::exception& failure) {  // recorded, and the study goes on
@@ -166,9 +179,47 @@ class StudyRunner {
       result.outcome = failed_outcome();
       std::printf("knob %s: %s failed: %s\n", knob.name.c_str(), setting.label.c_str(), result.error.c_str());
     }
-    done_.emplace(config.resolved_toml, result);
+    if (!repacks) done_.emplace(config.resolved_toml, result);
     return result;
   }
+
+  // Whether a setting of the knob sets a key of [release] (the packing's inputs).
+  static bool repacks_release(const StudyKnob& knob) {
+    for (const auto& setting : knob.settings)
+      for (const auto& override_text : setting.overrides)
+        if (override_text.rfind("release.", 0) == 0) return true;
+    return false;
+  }
+
+ public:
+  // The scene's own stages, made into the study's cache (runs/.talus-cache) before any knob runs.
+  void prepare_scene_stages(StudyContext& context) const {
+    std::vector<std::string> overrides = plan_.overrides;
+    overrides.push_back("output.directory=" + schema::toml_string((options_.output_directory / "runs" / "scene").string()));
+    const SceneConfig config = load_scene_config(plan_.scene, overrides, plan_.scenario);
+    if (!config.terrain) {
+      context.stage_seconds = context.stage_cpu_seconds = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
+    const auto start = Clock::now();
+    const double cpu_start = process_cpu_seconds();
+    TerrainScene scene;
+    try {
+      scene = build_terrain_scene(config, options_.threads);
+    } catch (const std::exception& failure) {  // every run of the scene will fail alike, each recorded with the message
+      std::printf("accuracy study: the scene's own stages failed (%s); each run makes its own\n", failure.what());
+      context.stage_seconds = context.stage_cpu_seconds = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
+    context.stage_cpu_seconds = process_cpu_seconds() - cpu_start;
+    context.stage_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    std::printf("accuracy study: the scene's own stages in %.2f s wall, %.2f s CPU, cached for the knobs\n", context.stage_seconds,
+                context.stage_cpu_seconds);
+    for (const auto& line : scene.report_lines) std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  }
+
+ private:
 
   const AccuracyStudyOptions& options_;
   const StudyPlan& plan_;
@@ -212,6 +263,7 @@ int run_accuracy_study(const AccuracyStudyOptions& options) {
   std::fflush(stdout);
   const auto start = Clock::now();
   StudyRunner runner(options, plan);
+  runner.prepare_scene_stages(context);
   std::vector<KnobResult> results;
   for (const auto& knob : plan.knobs) results.push_back(runner.run_knob(knob));
   context.total_seconds = std::chrono::duration<double>(Clock::now() - start).count();

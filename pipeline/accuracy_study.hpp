@@ -8,7 +8,9 @@
 //   accuracy_study.md     one markdown table per knob, with its figure
 //   accuracy_KNOB.csv     the same table in full
 //   accuracy_KNOB.png     error against wall time (Pareto front) per knob
-//   runs/KNOB-SETTING/    the run directories (.talus-cache/ beside them)
+//   runs/KNOB-SETTING/    the run directories (.talus-cache/ beside them, made first for the
+//                         scene's own stages; a knob that re-packs the release gives each of its
+//                         runs a cache of its own, so each pays for its packing)
 // Settings that resolve to the same scene (the scene's default appears in
 // every knob) are run once and shared. `talus report STUDY_DIR` shows the
 // tables and figures (report_accuracy.cpp).
@@ -59,6 +61,9 @@ struct StudyContext {
   std::string load_average_start, load_average_end;  // /proc/loadavg
   int threads = 1;
   double total_seconds = 0.0;
+  // The scene's own stages (ingest, mesh, packing), made once before the knobs and cached for them,
+  // so that no knob's first run pays for them (NaN: a scene without terrain, nothing to make).
+  double stage_seconds = 0.0, stage_cpu_seconds = 0.0;  // s, wall and CPU
 };
 
 // The analytic cases' settings from a resolved scene.

@@ -39,6 +39,10 @@ struct OutputConfig {
   double snapshot_interval = 1.0;    // s, 0 = off
   double deposit_cell_size = 0.0;    // m, 0 = the largest ball diameter
   double checkpoint_interval = 0.0;  // s, 0 = only when interrupted
+  // Not a scene key: where the stage cache (meshes, packed releases) lives; empty: .talus-cache
+  // beside the run directory. The accuracy study gives a run of a knob that re-packs the release
+  // a cache of its own, so that every setting of it pays for its packing.
+  std::filesystem::path stage_cache;
 };
 
 // When the run-out ends before the duration (see [stop] in configs/README.md).

@@ -216,7 +216,7 @@ SceneConfig read_scene_config(const toml::table& root) {
   const auto& output = required_table(root, "output");
   config.output = {text(output, "directory"), number(output, "trajectory_interval"), number(output, "energy_interval"),
                    number(output, "snapshot_interval"), number(output, "deposit_cell_size"),
-                   number(output, "checkpoint_interval")};
+                   number(output, "checkpoint_interval"), {}};
   const auto& stop = required_table(root, "stop");
   config.stop = {stop.at("when_settled").value<bool>().value(), number(stop, "rest_speed"), number(stop, "rest_time")};
   if (const auto* domain = optional_table(root, "domain")) config.domain = DomainConfig{float3(*domain, "min"), float3(*domain, "max")};

@@ -54,7 +54,9 @@ mesh::PackingOptions packing_options(const SceneConfig& config, int threads) {
   return options;
 }
 
-std::filesystem::path cache_directory(const SceneConfig& config) { return config.output.directory.parent_path() / ".talus-cache"; }
+std::filesystem::path cache_directory(const SceneConfig& config) {
+  return config.output.stage_cache.empty() ? config.output.directory.parent_path() / ".talus-cache" : config.output.stage_cache;
+}
 
 // The settled release from the cache beside the run directories, or packed now (and cached).
 std::vector<dem::BallDefinition> packed_release(const SceneConfig& config, const ingest::TerrainInputs& inputs, int threads,

@@ -1,7 +1,7 @@
 // The accuracy–cost study (`talus bench accuracy`, issue 8) in a tiny
 // configuration: the small lake slope of the coupling tests (12 balls, water at 56 m,
-// 12 s), two values of the safety factor and of the mesh tolerance, and a
-// knob whose key the schema lacks, and one whose reference run fails. Checks the outputs' structure (JSON, CSV,
+// 12 s), two values of the safety factor, of the mesh tolerance and of the packing seed (a
+// knob that re-packs), a knob whose key the schema lacks, and one whose reference run fails. Checks the outputs' structure (JSON, CSV,
 // markdown, PNG figures, the report's sections), the invariants (the
 // reference run differs from itself by zero; the scene's default setting is
 // run once and shared), the rolling-resistance case against the stopping
@@ -89,6 +89,11 @@ requires = ["nonexistent_table.enabled"]
 label = "off"
 [[knob.setting]]
 label = "on"
+[[knob]]
+name = "seed"
+key = "release.seed"
+values = [1, 2]
+reference = 1
 )";
 
 void write_inputs(const test::ScratchDirectory& scratch) {
@@ -127,11 +132,12 @@ TEST_CASE("accuracy study in a tiny configuration: tables, figures, shared runs,
   REQUIRE(pipeline::run_accuracy_study(options) == 0);
 
   const nlohmann::json study = json_of(out / "accuracy_study.json");
-  REQUIRE(study.at("knobs").size() == 4);
+  REQUIRE(study.at("knobs").size() == 5);
   const auto& safety = study.at("knobs")[0];
   const auto& tolerance = study.at("knobs")[1];
   const auto& dt = study.at("knobs")[2];
   const auto& future = study.at("knobs")[3];
+  const auto& seed = study.at("knobs")[4];
   // A run that fails (dt over the stable limit, found when the run starts) is recorded, and the study goes on with
   // the nearest setting that ran as the reference.
   CHECK_THAT(dt.at("settings")[0].at("error").get<std::string>(), ContainsSubstring("stable limit"));
@@ -161,6 +167,26 @@ TEST_CASE("accuracy study in a tiny configuration: tables, figures, shared runs,
   CHECK(tolerance.at("settings")[0].at("shared") == true);
   CHECK(tolerance.at("settings")[0].at("run_directory") == safety.at("settings")[1].at("run_directory"));
   CHECK(tolerance.at("settings")[1].at("outcome").at("steps").get<double>() > 0.0);
+  // Each run's output.directory is its own, so the stage cache (the mesh here) lies beside the
+  // study's runs, not beside the scene's default output directory under the working directory,
+  // whose cache earlier runs may have filled.
+  CHECK(std::filesystem::exists(out / "runs" / ".talus-cache"));
+  const std::string first_run = safety.at("settings")[0].at("run_directory");
+  CHECK_THAT(text_of(out / first_run / "resolved_config.toml"), ContainsSubstring((out / first_run).string()));
+  // A knob that re-packs the release gives each setting a cache of its own, so each pays for its
+  // packing, the scene's own seed too: not shared with the run of the scene the other knobs share.
+  for (const auto& setting : seed.at("settings")) {
+    const std::string run = setting.at("run_directory");
+    INFO("seed run " << run);
+    CHECK(setting.at("shared") == false);
+    CHECK(run != first_run);
+    CHECK_THAT(text_of(out / run / "run.log"), ContainsSubstring("release: packed"));
+    CHECK(std::filesystem::exists(out / run / ".talus-cache"));
+  }
+  CHECK(seed.at("settings")[0].at("scene_default") == true);
+  // The scene's own stages were made before the knobs: the first run found its packing cached.
+  CHECK(study.at("scene_stage_cpu_seconds").get<double>() > 0.0);
+  CHECK_THAT(text_of(out / first_run / "run.log"), ContainsSubstring("release: reused the packed release"));
 
   // Rolling resistance by sag, r = (r_min + r_max) / 2, v0 = 10 m/s: d = v0^2 / (2 a), a = 2/7 g c_rr / (r_rr - 0.4 r).
   const double r = 0.5 * (r_min + r_max), c_rr = std::sqrt(2 * r * sag - sag * sag), r_rr = r - sag;
@@ -213,7 +239,7 @@ TEST_CASE("talus bench accuracy refuses an unknown knob naming the plan's knobs 
       pipeline::testing::run_talus(fmt::format("bench accuracy --plan {} -o {} --knob nonsense", scratch.file("plan.toml"), scratch.file("out")));
   CHECK(result.exit_code == 2);
   CHECK_THAT(result.output, ContainsSubstring("no knob named 'nonsense'"));
-  CHECK_THAT(result.output, ContainsSubstring("dt, future, mesh_tolerance, safety_factor"));
+  CHECK_THAT(result.output, ContainsSubstring("dt, future, mesh_tolerance, safety_factor, seed"));
 }
 
 // The shipped plan is the study bench/RESULTS.md records: a knob there whose key the
