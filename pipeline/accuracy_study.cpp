@@ -97,6 +97,33 @@ class StudyRunner {
  public:
   StudyRunner(const AccuracyStudyOptions& options, const StudyPlan& plan) : options_(options), plan_(plan) {}
 
+  // The scene's own stages, made into the study's cache (runs/.talus-cache) before any knob runs.
+  void prepare_scene_stages(StudyContext& context) const {
+    std::vector<std::string> overrides = plan_.overrides;
+    overrides.push_back("output.directory=" + schema::toml_string((options_.output_directory / "runs" / "scene").string()));
+    const SceneConfig config = load_scene_config(plan_.scene, overrides, plan_.scenario);
+    if (!config.terrain) {
+      context.stage_seconds = context.stage_cpu_seconds = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
+    const auto start = Clock::now();
+    const double cpu_start = process_cpu_seconds();
+    TerrainScene scene;
+    try {
+      scene = build_terrain_scene(config, options_.threads);
+    } catch (const std::exception& failure) {  // every run of the scene will fail alike, each recorded with the message
+      std::printf("accuracy study: the scene's own stages failed (%s); each run makes its own\n", failure.what());
+      context.stage_seconds = context.stage_cpu_seconds = std::numeric_limits<double>::quiet_NaN();
+      return;
+    }
+    context.stage_cpu_seconds = process_cpu_seconds() - cpu_start;
+    context.stage_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    std::printf("accuracy study: the scene's own stages in %.2f s wall, %.2f s CPU, cached for the knobs\n", context.stage_seconds,
+                context.stage_cpu_seconds);
+    for (const auto& line : scene.report_lines) std::printf("  %s\n", line.c_str());
+    std::fflush(stdout);
+  }
+
   KnobResult run_knob(const StudyKnob& knob) {
     KnobResult result{knob, {}, knob.reference, {}};
     if (!knob.unavailable.empty()) {
@@ -190,36 +217,6 @@ class StudyRunner {
         if (override_text.rfind("release.", 0) == 0) return true;
     return false;
   }
-
- public:
-  // The scene's own stages, made into the study's cache (runs/.talus-cache) before any knob runs.
-  void prepare_scene_stages(StudyContext& context) const {
-    std::vector<std::string> overrides = plan_.overrides;
-    overrides.push_back("output.directory=" + schema::toml_string((options_.output_directory / "runs" / "scene").string()));
-    const SceneConfig config = load_scene_config(plan_.scene, overrides, plan_.scenario);
-    if (!config.terrain) {
-      context.stage_seconds = context.stage_cpu_seconds = std::numeric_limits<double>::quiet_NaN();
-      return;
-    }
-    const auto start = Clock::now();
-    const double cpu_start = process_cpu_seconds();
-    TerrainScene scene;
-    try {
-      scene = build_terrain_scene(config, options_.threads);
-    } catch (const std::exception& failure) {  // every run of the scene will fail alike, each recorded with the message
-      std::printf("accuracy study: the scene's own stages failed (%s); each run makes its own\n", failure.what());
-      context.stage_seconds = context.stage_cpu_seconds = std::numeric_limits<double>::quiet_NaN();
-      return;
-    }
-    context.stage_cpu_seconds = process_cpu_seconds() - cpu_start;
-    context.stage_seconds = std::chrono::duration<double>(Clock::now() - start).count();
-    std::printf("accuracy study: the scene's own stages in %.2f s wall, %.2f s CPU, cached for the knobs\n", context.stage_seconds,
-                context.stage_cpu_seconds);
-    for (const auto& line : scene.report_lines) std::printf("  %s\n", line.c_str());
-    std::fflush(stdout);
-  }
-
- private:
 
   const AccuracyStudyOptions& options_;
   const StudyPlan& plan_;
