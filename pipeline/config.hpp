@@ -231,6 +231,7 @@ struct ReleaseConfig {
   std::size_t material_index = 0;
   std::uint64_t seed = 1;
   std::int64_t settling_steps = 200000;  // most steps per settling round of the packing
+  double settling_safety_factor = 0.2;   // the packing's time step, as a fraction of its critical step
 };
 
 struct SceneConfig {

@@ -186,7 +186,7 @@ void read_scene_content(const toml::table& root, SceneConfig& config) {
     ReleaseConfig result{number(*release, "r_min"), number(*release, "r_max"),
                          release->at("ball_count").value<std::int64_t>().value(), text(*release, "material"), 0,
                          static_cast<std::uint64_t>(release->at("seed").value<std::int64_t>().value()),
-                         release->at("settling_steps").value<std::int64_t>().value()};
+                         release->at("settling_steps").value<std::int64_t>().value(), number(*release, "settling_safety_factor")};
     result.material_index = material_index(config.materials, result.material);
     config.release = std::move(result);
   }

@@ -357,7 +357,11 @@ std::vector<TableSpec> scene_content_tables() {
                 {.name = "settling_steps", .type = Integer, .default_value = std::int64_t{200000}, .minimum = above(0),
                  .doc = "Most steps of each settling round of the packing (under gravity with local damping); a "
                         "round that reaches it ends unsettled, and the log says 'step limit' with the kinetic energy "
-                        "left."}}},
+                        "left."},
+                {.name = "settling_safety_factor", .type = Float, .default_value = 0.2, .minimum = above(0), .maximum = at_most(1),
+                 .doc = "Time step of the packing's settling, as a fraction of its critical step (its own stiff "
+                        "contacts). A larger one settles the heap in fewer steps; the accuracy study's "
+                        "`settling_safety_factor` knob measures what it changes."}}},
   };
 }
 

@@ -71,6 +71,7 @@ std::uint64_t release_cache_key(const dem::HeightGrid& terrain, const dem::Heigh
   h.value(options.rock_density);
   h.value(options.seed);
   h.value(options.max_settling_steps);
+  h.value(options.safety_factor);
   h.value(options.threads);  // settling is reproducible for a given thread count only
   h.value(options.radii.size());
   if (!options.radii.empty()) h.bytes(options.radii.data(), options.radii.size() * sizeof(double));

@@ -50,6 +50,7 @@ mesh::PackingOptions packing_options(const SceneConfig& config, int threads) {
   options.rock_density = config.materials.at(release.material_index).density;
   options.seed = release.seed;
   options.max_settling_steps = release.settling_steps;
+  options.safety_factor = release.settling_safety_factor;
   options.threads = threads;
   return options;
 }

@@ -259,6 +259,6 @@ TEST_CASE("the shipped study plan reads against the demo, and every knob of it i
     const auto defaults = std::count_if(knob.settings.begin(), knob.settings.end(), [](const auto& s) { return s.is_scene_default; });
     CHECK(defaults == 1);
   }
-  for (const char* expected : {"safety_factor", "skin", "mesh_tolerance", "ball_count", "settling_steps", "sleep", "seed"})
+  for (const char* expected : {"safety_factor", "skin", "mesh_tolerance", "ball_count", "settling_steps", "settling_safety_factor", "sleep", "seed"})
     CHECK(std::find(names.begin(), names.end(), expected) != names.end());
 }

@@ -78,6 +78,8 @@ TEST_CASE("values out of range name the key, the value and the constraint", "[fa
   CHECK(has_diagnostic(diagnostics_of(edited("duration = 1.0", "duration = 1.0\nsafety_factor = 1.5")),
                        {"time.safety_factor = 1.5 must be <= 1"}));
   CHECK(has_diagnostic(diagnostics_of(edited("duration = 1.0", "duration = inf")), {"time.duration = inf must be finite"}));
+  CHECK(has_diagnostic(diagnostics_of(minimal_scene() + "\n[release]\nr_min = 1.0\nr_max = 2.0\nball_count = 10\nsettling_safety_factor = 0\n"),
+                       {"release.settling_safety_factor = 0 must be > 0"}));
   CHECK(has_diagnostic(diagnostics_of(minimal_scene() + "\n[neighbour]\nsort_interval = 5000000000\n"),
                        {"neighbour.sort_interval = 5000000000 must be <= 4294967295"}));
   CHECK(has_diagnostic(diagnostics_of(edited("normal = [0, 0, 2]", "normal = [0, 0, 0]")),

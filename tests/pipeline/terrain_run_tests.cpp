@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 
@@ -68,6 +69,17 @@ std::vector<std::vector<double>> trajectory_rows(const std::filesystem::path& fi
   return rows_read;
 }
 
+// The settling's time step in the packing's log line ("..., N steps of DT s, ..."), s.
+double packing_time_step(const std::string& log_text) {
+  const std::smatch found = [&] {
+    std::smatch match;
+    std::regex_search(log_text, match, std::regex(" steps of ([0-9.eE+-]+) s,"));
+    return match;
+  }();
+  REQUIRE(found.size() == 2);
+  return std::stod(found[1].str());
+}
+
 }  // namespace
 
 TEST_CASE("a terrain scene is ingested, meshed, packed and its released mass slides downslope", "[fast][run][terrain]") {
@@ -105,9 +117,15 @@ TEST_CASE("the packed release is cached: reused when only run-out parameters cha
     return text_of(scratch.path() / name / "run.log");
   };
   using Catch::Matchers::ContainsSubstring;
-  CHECK_THAT(run("first", {}), !ContainsSubstring("reused the packed release"));
+  const std::string first_log = run("first", {});
+  CHECK_THAT(first_log, !ContainsSubstring("reused the packed release"));
   CHECK_THAT(run("friction", {"contact.ball_wall.friction=0.25", "time.duration=1.0"}), ContainsSubstring("reused the packed release"));
   CHECK_THAT(run("radius", {"release.r_max=1.9"}), !ContainsSubstring("reused the packed release"));
+  // The packing's time step is its own key: re-packed, with half the default 0.2's step (the log's
+  // three digits: within 1 %).
+  const std::string finer_log = run("settling_step", {"release.settling_safety_factor=0.1"});
+  CHECK_THAT(finer_log, !ContainsSubstring("reused the packed release"));
+  CHECK_THAT(packing_time_step(finer_log), Catch::Matchers::WithinRel(0.5 * packing_time_step(first_log), 0.01));
   // The reused balls are the packed ones: identical start positions.
   const auto first = trajectory_rows(scratch.path() / "first" / "trajectories.csv");
   const auto again = trajectory_rows(scratch.path() / "friction" / "trajectories.csv");
