@@ -245,8 +245,8 @@ TEST_CASE("talus bench accuracy refuses an unknown knob naming the plan's knobs 
 // The shipped plan is the study bench/RESULTS.md records: a knob there whose key the
 // schema lost (or that a typo misnames) would be skipped with a message, and the study
 // would silently be one knob short. So every knob of it must be available, name its
-// reference among its settings, and, where it moves one key, include the demo's own
-// value (the run the knobs share).
+// reference among its settings, and mark exactly one setting as the demo's own: the
+// demo's value of a moved key, or the setting written `default = true`.
 TEST_CASE("the shipped study plan reads against the demo, and every knob of it is available", "[fast][accuracy]") {
   const pipeline::StudyPlan plan = pipeline::read_study_plan(std::string(TALUS_SOURCE_DIR) + "/bench/accuracy_study.toml");
   std::vector<std::string> names;
