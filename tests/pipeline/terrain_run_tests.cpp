@@ -71,12 +71,8 @@ std::vector<std::vector<double>> trajectory_rows(const std::filesystem::path& fi
 
 // The settling's time step in the packing's log line ("..., N steps of DT s, ..."), s.
 double packing_time_step(const std::string& log_text) {
-  const std::smatch found = [&] {
-    std::smatch match;
-    std::regex_search(log_text, match, std::regex(" steps of ([0-9.eE+-]+) s,"));
-    return match;
-  }();
-  REQUIRE(found.size() == 2);
+  std::smatch found;
+  REQUIRE(std::regex_search(log_text, found, std::regex(" steps of ([0-9.eE+-]+) s,")));
   return std::stod(found[1].str());
 }
 
