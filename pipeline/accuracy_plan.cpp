@@ -124,10 +124,30 @@ std::string missing_schema_key(const StudyKnob& knob, const std::vector<std::str
   return {};
 }
 
+// The knob's own `overrides`, added to every one of its settings (e.g. a step cap that every
+// setting of a packing knob needs). A key that a setting sets too is refused: which would win
+// is not for the plan's reader to guess.
+void add_knob_overrides(const KnobContext& context, const toml::table& knob, StudyKnob& out) {
+  const toml::node* node = knob.get("overrides");
+  if (!node) return;
+  const std::string label = fmt::format("{}: knob '{}'", where(context.file, *node), out.name);  // the line of `overrides`
+  const toml::table* overrides = node->as_table();
+  if (!overrides) throw InputError(fmt::format("{}: 'overrides' must be a table of KEY = VALUE", label));
+  for (const auto& [key, value] : *overrides) {
+    const std::string name(key.str());
+    for (auto& setting : out.settings) {
+      for (const auto& own : setting.overrides)
+        if (own.substr(0, own.find('=')) == name)
+          throw InputError(fmt::format("{}: 'overrides' sets '{}', which its setting '{}' sets too", label, name, setting.label));
+      setting.overrides.push_back(name + "=" + toml_text(value));
+    }
+  }
+}
+
 StudyKnob read_knob(const KnobContext& context, const toml::table& knob) {
   refuse_unknown_keys(context.file, knob,
                       {"name", "description", "key", "multiplies", "values", "reference", "scale_with_radius", "scale_inverse_with_radius",
-                       "requires", "setting"},
+                       "requires", "setting", "overrides"},
                       "[[knob]]");
   StudyKnob out;
   out.name = knob["name"].value_or(std::string());
@@ -146,6 +166,7 @@ StudyKnob read_knob(const KnobContext& context, const toml::table& knob) {
     for (const auto& entry : *settings) out.settings.push_back(explicit_setting(context.file, *entry.as_table()));
   }
   if (out.settings.size() < 2) throw InputError(fmt::format("{}: a knob needs at least two settings ('values' or [[knob.setting]])", named.label));
+  add_knob_overrides(named, knob, out);
   if (const auto* reference = knob.get("reference")) {
     const std::string wanted = reference->is_number() ? number_label(reference->value<double>().value()) : reference->value_or(std::string());
     std::size_t index = 0;

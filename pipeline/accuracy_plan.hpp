@@ -10,7 +10,11 @@
 // With `key`, `scale_with_radius` lists keys multiplied by the ball-radius
 // factor (N0 / N)^(1/3) (N the value, N0 the scene's; for release.ball_count:
 // the same release volume as N balls) and `scale_inverse_with_radius` keys
-// divided by it. A knob whose keys the schema does not have (`requires`, and
+// divided by it. A knob's own `overrides = { KEY = VALUE, ... }` are added to
+// each of its settings (a key its settings set too is refused); whether a
+// setting is the scene's own is still judged on the knob's key or label, so a
+// knob can move one key with another one held off the scene's value (the
+// packing's time step, with a step cap that lets every heap settle). A knob whose keys the schema does not have (`requires`, and
 // every key it sets) is skipped and says so: sleeping balls enter the table
 // once the engine has [sleep]. `reference` names the setting the others are
 // compared with (the finest; default: the first).

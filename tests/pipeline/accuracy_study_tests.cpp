@@ -261,4 +261,43 @@ TEST_CASE("the shipped study plan reads against the demo, and every knob of it i
   }
   for (const char* expected : {"safety_factor", "skin", "mesh_tolerance", "ball_count", "settling_steps", "settling_safety_factor", "sleep", "seed"})
     CHECK(std::find(names.begin(), names.end(), expected) != names.end());
+  // The packing's time step is compared on settled heaps: each of its settings carries the cap.
+  for (const auto& knob : plan.knobs)
+    if (knob.name == "settling_safety_factor")
+      for (const auto& setting : knob.settings) {
+        INFO("setting " << setting.label);
+        CHECK(std::count(setting.overrides.begin(), setting.overrides.end(), "release.settling_steps=400000") == 1);
+      }
+}
+
+// A knob's own `overrides` table: added to every setting of the knob, after the knob's own key
+// (so a packing knob can hold a step cap off the scene's value for all its settings), while the
+// scene's own setting is still the one whose knob key equals the scene's value (0.2 here, the
+// schema's default). A key that the settings set too is refused, naming the plan's line and the
+// setting; so is an `overrides` that is not a table.
+TEST_CASE("a knob's own overrides reach every one of its settings, and one its settings set too is refused", "[fast][accuracy]") {
+  test::ScratchDirectory scratch("accuracy-knob-overrides");
+  write_inputs(scratch);
+  const auto plan_with = [&](const std::string& overrides) {
+    scratch.write("knob_plan.toml", "[study]\nscene = \"scene.toml\"\n[[knob]]\nname = \"settling\"\nkey = \"release.settling_safety_factor\"\n"
+                                    "values = [0.1, 0.2, 0.4]\nreference = 0.1\n" + overrides);
+    return scratch.file("knob_plan.toml");
+  };
+  const pipeline::StudyPlan plan = pipeline::read_study_plan(plan_with("overrides = { \"release.settling_steps\" = 5000 }\n"));
+  REQUIRE(plan.knobs.size() == 1);
+  const auto& settings = plan.knobs[0].settings;
+  REQUIRE(settings.size() == 3);
+  const char* expected[] = {"release.settling_safety_factor=0.1", "release.settling_safety_factor=0.2", "release.settling_safety_factor=0.4"};
+  for (std::size_t i = 0; i < settings.size(); ++i) {
+    INFO("setting " << settings[i].label);
+    CHECK(settings[i].overrides == std::vector<std::string>{expected[i], "release.settling_steps=5000"});
+    CHECK(settings[i].is_scene_default == (settings[i].label == "0.2"));
+  }
+  CHECK_THROWS_WITH(pipeline::read_study_plan(plan_with("overrides = { \"release.settling_safety_factor\" = 0.3 }\n")),
+                    ContainsSubstring("knob_plan.toml:8: knob 'settling'") &&
+                        ContainsSubstring("'overrides' sets 'release.settling_safety_factor', which its setting '0.1' sets too"));
+  CHECK_THROWS_WITH(pipeline::read_study_plan(plan_with("overrides = 5000\n")), ContainsSubstring("'overrides' must be a table"));
+  // A bad value in the knob's overrides fails as any setting's does: when the scene loads with it.
+  CHECK_THROWS_WITH(pipeline::read_study_plan(plan_with("overrides = { \"release.settling_steps\" = -1 }\n")),
+                    ContainsSubstring("release.settling_steps"));
 }
