@@ -5,7 +5,9 @@
 #include "dem/work_columns.hpp"
 
 #include <atomic>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <mutex>
 #include <stdexcept>
 
@@ -57,8 +59,8 @@ class LocalDamping final : public Effect {
     for (std::size_t k = 0; k < balls.count; ++k) {
       const std::size_t i = balls[k];
       for (int a = 0; a < 3; ++a) {
-        const double f = -coefficient_ * std::abs(p.force[i][a]) * sign(p.velocity[i][a]);
-        const double t = -coefficient_ * std::abs(p.torque[i][a]) * sign(p.spin[i][a]);
+        const double f = opposing(coefficient_ * std::abs(p.force[i][a]), p.velocity[i][a]);
+        const double t = opposing(coefficient_ * std::abs(p.torque[i][a]), p.spin[i][a]);
         p.force[i][a] += f;
         p.torque[i][a] += t;
         // Its work in velocity Verlet (trapezoid rule): f acts over this drift, at the half-step
@@ -76,7 +78,19 @@ class LocalDamping final : public Effect {
   }
 
  private:
-  static double sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+  // -magnitude sign(v) (magnitude >= 0), the damping force of a component moving at v: the same
+  // bits as -magnitude * sign(v) with sign(v) in {1, -1, 0} (-0.0 where v is ±0 or NaN), made from
+  // v's bits instead of from branches: in a settling heap the velocities' signs are random, and
+  // the branches on them were mispredicted often. The packing's damping fell from 8.3 % to 6.2 %
+  // of its samples, its end state the same to the last bit (bench/RESULTS.md, issue 8, session 25).
+  static double opposing(double magnitude, double v) {
+    constexpr std::uint64_t sign_bit = std::uint64_t{1} << 63;
+    const auto bits = std::bit_cast<std::uint64_t>(v);
+    const bool moving = (bits << 1) != 0 && v == v;                  // neither ±0 nor NaN
+    const std::uint64_t keep = std::uint64_t{0} - std::uint64_t{moving};  // all ones when moving
+    const std::uint64_t damping = std::bit_cast<std::uint64_t>(magnitude) | ((bits & sign_bit) ^ sign_bit);
+    return std::bit_cast<double>((damping & keep) | (sign_bit & ~keep));
+  }
   double coefficient_;
   double dissipated_ = 0.0;
 };
