@@ -9,8 +9,10 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 
 namespace talus::bench {
@@ -103,6 +105,97 @@ int run_sweep(const BenchmarkOptions& given) {
   return 0;
 }
 
+// The sweep's sizes, each built as a simulation ready to step.
+std::vector<std::unique_ptr<dem::Simulation>> sweep_simulations(const BenchmarkOptions& options, const std::vector<double>& scales) {
+  std::vector<std::unique_ptr<dem::Simulation>> simulations;
+  for (const double scale : scales) {
+    BenchmarkOptions o = options;
+    o.scale = scale;
+    Scene scene = make_slope_scene(o, RollingModel::sag_effect);
+    scene.settings.threads = options.threads;
+    if (o.skin > 0.0) scene.settings.skin = o.skin;
+    if (o.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(o.sort_interval);
+    simulations.push_back(std::make_unique<dem::Simulation>(std::move(scene.particles), std::move(scene.walls), scene.contact,
+                                                            std::move(scene.effects), scene.settings));
+  }
+  return simulations;
+}
+
+// Seconds and particle-steps of each size, summed separately over the even and the odd rounds.
+struct InterleavedTimes {
+  std::size_t sizes = 0;
+  std::vector<double> seconds, particle_steps;  // [parity * sizes + size]
+  // ns per particle-step of each size over the rounds of that parity (-1: all rounds).
+  std::vector<double> costs(int parity) const {
+    std::vector<double> cost(sizes);
+    for (std::size_t size = 0; size < sizes; ++size) {
+      double time = 0, steps = 0;
+      for (std::size_t p = 0; p < 2; ++p)
+        if (parity < 0 || static_cast<std::size_t>(parity) == p) time += seconds[p * sizes + size], steps += particle_steps[p * sizes + size];
+      cost[size] = 1e9 * time / steps;
+    }
+    return cost;
+  }
+};
+
+// Each round steps every size `chunk` steps, the first size turning round from round to round.
+InterleavedTimes step_interleaved(std::vector<std::unique_ptr<dem::Simulation>>& simulations, long steps, long chunk) {
+  using Clock = std::chrono::steady_clock;
+  InterleavedTimes times;
+  times.sizes = simulations.size();
+  times.seconds.assign(2 * times.sizes, 0.0);
+  times.particle_steps.assign(2 * times.sizes, 0.0);
+  for (long round = 0; round * chunk < steps; ++round) {
+    const long count = std::min(chunk, steps - round * chunk);
+    for (std::size_t turn = 0; turn < times.sizes; ++turn) {
+      const std::size_t size = (turn + static_cast<std::size_t>(round)) % times.sizes;
+      dem::Simulation& simulation = *simulations[size];
+      const double before = simulation.step_totals().particle_steps;
+      const auto start = Clock::now();
+      simulation.run_steps(static_cast<std::uint64_t>(count));
+      const std::size_t slot = static_cast<std::size_t>(round % 2) * times.sizes + size;
+      times.seconds[slot] += std::chrono::duration<double>(Clock::now() - start).count();
+      times.particle_steps[slot] += simulation.step_totals().particle_steps - before;
+    }
+  }
+  return times;
+}
+
+// The same sweep with the sizes stepped in turn, a chunk of steps at a time, within one process:
+// this VM's speed drifts by 20-30 % from minute to minute (bench/RESULTS.md, issue 8, session 24:
+// identical whole-sweep runs spread the one-thread factor from 1.5 to 1.9), and here every size
+// is timed in the same minutes, so the drift falls on all sizes alike instead of on the factor.
+// All sizes go through the same steps, each from its own state, to the same end states as the
+// sweep's (the checksums say so). A size's cost is its seconds over its particle-steps, summed
+// over the rounds; the factor is also given from the even and the odd rounds alone, which cover
+// the same phases of the run (the fall, then the landing) and so show the measurement's spread.
+int run_interleaved_sweep(const BenchmarkOptions& given) {
+  BenchmarkOptions options = with_defaults(given);
+  if (!options.liggghts_deck.empty()) throw std::invalid_argument("--liggghts-deck writes one scene: use slope --scale S --liggghts-deck DIR");
+  if (options.steps <= 0) options.steps = 10000;
+  const long chunk = 500;  // steps per size and round: at 2,000 balls about 25 ms, at 200,000 about 3.5 s
+  const std::vector<double> scales{0.2, 1.0, 5.0, 20.0};
+  auto simulations = sweep_simulations(options, scales);
+  std::printf("slope size sweep, sizes interleaved: %ld steps per size in rounds of %ld, threads %d, spatial sort every %ld rebuilds "
+              "(-1: the scene's own, never)\n", options.steps, chunk, options.threads, options.sort_interval);
+  std::fflush(stdout);
+  const InterleavedTimes times = step_interleaved(simulations, options.steps, chunk);
+  std::printf("%10s %10s %14s %14s %14s %26s\n", "scale", "balls", "ns/ball-step", "even rounds", "odd rounds", "position checksum, m");
+  const std::vector<double> all = times.costs(-1), even = times.costs(0), odd = times.costs(1);
+  for (std::size_t size = 0; size < scales.size(); ++size) {
+    double checksum = 0;
+    for (const auto& position : simulations[size]->particles().position) checksum += position.sum();
+    std::printf("%10.1f %10zu %14.1f %14.1f %14.1f %26.17g\n", scales[size], simulations[size]->particles().size(), all[size], even[size],
+                odd[size], checksum);
+  }
+  const auto ratio = [](const std::vector<double>& c) { return *std::max_element(c.begin(), c.end()) / *std::min_element(c.begin(), c.end()); };
+  std::printf("cost per particle-step, largest / smallest: %.3f (even rounds %.3f, odd rounds %.3f)\n", ratio(all), ratio(even), ratio(odd));
+  double total_seconds = 0, total_steps = 0;
+  for (std::size_t slot = 0; slot < times.seconds.size(); ++slot) total_seconds += times.seconds[slot], total_steps += times.particle_steps[slot];
+  std::printf("particle-steps/s: %.4g\n", total_steps / total_seconds);
+  return 0;
+}
+
 struct Benchmark {
   std::string name;
   std::function<int(const BenchmarkOptions&)> run;
@@ -119,6 +212,7 @@ const std::vector<Benchmark>& registry() {
       {"pile_rolling_spring",
        [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_pile_scene(b, RollingModel::rolling_spring); }, o); }},
       {"slope_sweep", run_sweep},
+      {"slope_sweep_interleaved", run_interleaved_sweep},
   };
   return benchmarks;
 }
