@@ -5,6 +5,7 @@
 #include "bench/benchmarks.hpp"
 
 #include "bench/scenes.hpp"
+#include "dem/composed_contact_model.hpp"  // dem::one_thread_pair_block
 
 #include <omp.h>
 
@@ -48,9 +49,7 @@ BenchmarkOptions with_defaults(const BenchmarkOptions& options) {
 int run_scene(const std::function<Scene(const BenchmarkOptions&)>& make, const BenchmarkOptions& given) {
   const BenchmarkOptions options = with_defaults(given);
   Scene scene = make(options);
-  if (options.settle_steps >= 0) scene.settle_steps = options.settle_steps;
-  if (options.skin > 0.0) scene.settings.skin = options.skin;
-  if (options.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(options.sort_interval);
+  apply_run_options(scene, options);  // before the deck and the set-up line, which show them
   if (!options.liggghts_deck.empty()) {
     write_liggghts_deck(scene, options, options.liggghts_deck);
     std::printf("%s\nwrote the LIGGGHTS-PUBLIC deck %s/in.talus\n", scene.description.c_str(), options.liggghts_deck.c_str());
@@ -87,10 +86,7 @@ int run_sweep(const BenchmarkOptions& given) {
     if (scale > largest) break;
     BenchmarkOptions o = options;
     o.scale = scale;
-    Scene scene = make_slope_scene(o, RollingModel::sag_effect);
-    if (o.skin > 0.0) scene.settings.skin = o.skin;
-    if (o.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(o.sort_interval);
-    const TimedRun run = time_scene(std::move(scene), o);
+    const TimedRun run = time_scene(make_slope_scene(o, RollingModel::sag_effect), o);
     const double cost = run.nanoseconds_per_particle_step();
     lowest_cost = lowest_cost == 0 ? cost : std::min(lowest_cost, cost);
     highest_cost = std::max(highest_cost, cost);
@@ -112,11 +108,10 @@ std::vector<std::unique_ptr<dem::Simulation>> sweep_simulations(const BenchmarkO
     BenchmarkOptions o = options;
     o.scale = scale;
     Scene scene = make_slope_scene(o, RollingModel::sag_effect);
-    scene.settings.threads = options.threads;
-    if (o.skin > 0.0) scene.settings.skin = o.skin;
-    if (o.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(o.sort_interval);
+    apply_run_options(scene, o);
     simulations.push_back(std::make_unique<dem::Simulation>(std::move(scene.particles), std::move(scene.walls), scene.contact,
                                                             std::move(scene.effects), scene.settings));
+    simulations.back()->run_steps(static_cast<std::uint64_t>(scene.settle_steps));  // untimed, as in time_scene
   }
   return simulations;
 }
@@ -138,8 +133,9 @@ struct InterleavedTimes {
   }
 };
 
-// Each round steps every size `chunk` steps, the first size turning round from round to round.
-InterleavedTimes step_interleaved(std::vector<std::unique_ptr<dem::Simulation>>& simulations, long steps, long chunk) {
+// Each round steps every size `chunk` steps, the first size turning round from round to round;
+// by run_steps, or one step() at a time where `step_by_step` (as time_scene).
+InterleavedTimes step_interleaved(std::vector<std::unique_ptr<dem::Simulation>>& simulations, long steps, long chunk, bool step_by_step) {
   using Clock = std::chrono::steady_clock;
   InterleavedTimes times;
   times.sizes = simulations.size();
@@ -152,7 +148,10 @@ InterleavedTimes step_interleaved(std::vector<std::unique_ptr<dem::Simulation>>&
       dem::Simulation& simulation = *simulations[size];
       const double before = simulation.step_totals().particle_steps;
       const auto start = Clock::now();
-      simulation.run_steps(static_cast<std::uint64_t>(count));
+      if (step_by_step)
+        for (long s = 0; s < count; ++s) simulation.step(false);
+      else
+        simulation.run_steps(static_cast<std::uint64_t>(count));
       const std::size_t slot = static_cast<std::size_t>(round % 2) * times.sizes + size;
       times.seconds[slot] += std::chrono::duration<double>(Clock::now() - start).count();
       times.particle_steps[slot] += simulation.step_totals().particle_steps - before;
@@ -174,12 +173,17 @@ int run_interleaved_sweep(const BenchmarkOptions& given) {
   if (!options.liggghts_deck.empty()) throw std::invalid_argument("--liggghts-deck writes one scene: use slope --scale S --liggghts-deck DIR");
   if (options.steps <= 0) options.steps = 10000;
   const long chunk = 500;  // steps per size and round: at 2,000 balls about 25 ms, at 200,000 about 3.5 s
-  const std::vector<double> scales{0.2, 1.0, 5.0, 20.0};
+  const double largest = given.scale > 1.0 ? given.scale : 20.0;  // as run_sweep: --scale S, the sizes up to S
+  std::vector<double> scales;
+  for (const double scale : {0.2, 1.0, 5.0, 20.0})
+    if (scale <= largest) scales.push_back(scale);
   auto simulations = sweep_simulations(options, scales);
   std::printf("slope size sweep, sizes interleaved: %ld steps per size in rounds of %ld, threads %d, spatial sort every %ld rebuilds "
-              "(-1: the scene's own, never)\n", options.steps, chunk, options.threads, options.sort_interval);
+              "(-1: the scene's own, never), untimed settling steps first: %ld (-1: the scene's own, none), stepping: %s, effects off: %s\n",
+              options.steps, chunk, options.threads, options.sort_interval, options.settle_steps,
+              options.step_by_step ? "step by step" : "run_steps", disabled_list(options).c_str());
   std::fflush(stdout);
-  const InterleavedTimes times = step_interleaved(simulations, options.steps, chunk);
+  const InterleavedTimes times = step_interleaved(simulations, options.steps, chunk, options.step_by_step);
   std::printf("%10s %10s %14s %14s %14s %26s\n", "scale", "balls", "ns/ball-step", "even rounds", "odd rounds", "position checksum, m");
   const std::vector<double> all = times.costs(-1), even = times.costs(0), odd = times.costs(1);
   for (std::size_t size = 0; size < scales.size(); ++size) {
@@ -193,6 +197,76 @@ int run_interleaved_sweep(const BenchmarkOptions& given) {
   double total_seconds = 0, total_steps = 0;
   for (std::size_t slot = 0; slot < times.seconds.size(); ++slot) total_seconds += times.seconds[slot], total_steps += times.particle_steps[slot];
   std::printf("particle-steps/s: %.4g\n", total_steps / total_seconds);
+  return 0;
+}
+
+// The one-thread ball-ball loop by blocks of pairs (dem::one_thread_pair_block) against one pass
+// over the whole pair list (block 0), compared inside one process: the slope at --scale S built
+// twice, the two copies stepped in turn, 500 steps each a round, so that this VM's drift falls on
+// both alike (as in slope_sweep_interleaved). The copies themselves differ: with the same code
+// the second ran the 200,000-ball slope 1.6-3.6 % faster than the first (bench/RESULTS.md,
+// issue 8, session 26; where each lies in memory). So neither copy keeps one way: each takes the
+// blocks for two rounds and one pass for the next two, the other copy the other way, and the
+// order within a round turns round every round. Each way's cost is summed over both copies, and
+// so over the same rounds, the same phases of the run (the fall, then the landing), in both ways.
+// The ratio is also given for each cycle of four rounds alone (each cycle balanced in the same
+// way), which shows the measurement's spread. The two copies' checksums must be equal: the blocks
+// change the timing, not the sums.
+int run_pair_blocks(const BenchmarkOptions& given) {
+  BenchmarkOptions options = with_defaults(given);
+  if (options.threads != 1) throw std::invalid_argument("slope_pair_blocks compares the one-thread ball-ball loop: use --threads 1");
+  if (!options.liggghts_deck.empty()) throw std::invalid_argument("--liggghts-deck writes one scene: use slope --scale S --liggghts-deck DIR");
+  if (options.steps <= 0) options.steps = 10000;
+  const long chunk = 500;
+  const std::size_t engine_block = dem::one_thread_pair_block;
+  const std::size_t blocks[2] = {0, engine_block};  // way 0: one pass; way 1: the engine's blocks
+  auto simulations = sweep_simulations(options, {options.scale, options.scale});
+  std::printf("slope at scale %g (%zu balls), one thread: pairs by blocks of %zu against one pass, %ld steps each in rounds of %ld\n",
+              options.scale, simulations[0]->particles().size(), engine_block, options.steps, chunk);
+  std::fflush(stdout);
+  double seconds[2][2] = {{0, 0}, {0, 0}}, particle_steps[2][2] = {{0, 0}, {0, 0}};  // [copy][way]
+  std::vector<double> cycle_ratios;
+  double cycle_seconds[2] = {0, 0}, cycle_steps[2] = {0, 0};  // [way], this cycle of four rounds
+  using Clock = std::chrono::steady_clock;
+  for (long round = 0; round * chunk < options.steps; ++round) {
+    const long count = std::min(chunk, options.steps - round * chunk);
+    for (std::size_t turn = 0; turn < 2; ++turn) {
+      const std::size_t copy = (turn + static_cast<std::size_t>(round)) % 2;
+      const std::size_t way = (copy + static_cast<std::size_t>(round / 2)) % 2;
+      dem::one_thread_pair_block = blocks[way];
+      const double before = simulations[copy]->step_totals().particle_steps;
+      const auto start = Clock::now();
+      if (options.step_by_step)
+        for (long s = 0; s < count; ++s) simulations[copy]->step(false);
+      else
+        simulations[copy]->run_steps(static_cast<std::uint64_t>(count));
+      const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+      const double stepped = simulations[copy]->step_totals().particle_steps - before;
+      seconds[copy][way] += elapsed;
+      particle_steps[copy][way] += stepped;
+      cycle_seconds[way] += elapsed;
+      cycle_steps[way] += stepped;
+    }
+    if (round % 4 == 3) {
+      cycle_ratios.push_back((cycle_seconds[1] / cycle_steps[1]) / (cycle_seconds[0] / cycle_steps[0]));
+      cycle_seconds[0] = cycle_seconds[1] = cycle_steps[0] = cycle_steps[1] = 0;
+    }
+  }
+  dem::one_thread_pair_block = engine_block;
+  const auto cost = [&](std::size_t way) {  // ns per particle-step, both copies
+    return 1e9 * (seconds[0][way] + seconds[1][way]) / (particle_steps[0][way] + particle_steps[1][way]);
+  };
+  std::printf("one pass: %.2f ns per particle-step, blocks: %.2f ns\n", cost(0), cost(1));
+  for (std::size_t copy = 0; copy < 2; ++copy) {
+    double checksum = 0;
+    for (const auto& position : simulations[copy]->particles().position) checksum += position.sum();
+    std::printf("copy %zu: %.2f ns per particle-step, position checksum %.17g m\n", copy,
+                1e9 * (seconds[copy][0] + seconds[copy][1]) / (particle_steps[copy][0] + particle_steps[copy][1]), checksum);
+  }
+  std::printf("cost with blocks / one pass: %.4f; by cycle of four rounds:", cost(1) / cost(0));
+  for (const double ratio : cycle_ratios) std::printf(" %.4f", ratio);
+  std::printf("\n");
+  std::printf("particle-steps/s: %.4g\n", 1e9 / cost(1));
   return 0;
 }
 
@@ -213,6 +287,7 @@ const std::vector<Benchmark>& registry() {
        [](const BenchmarkOptions& o) { return run_scene([](const BenchmarkOptions& b) { return make_pile_scene(b, RollingModel::rolling_spring); }, o); }},
       {"slope_sweep", run_sweep},
       {"slope_sweep_interleaved", run_interleaved_sweep},
+      {"slope_pair_blocks", run_pair_blocks},
   };
   return benchmarks;
 }

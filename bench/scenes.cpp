@@ -80,14 +80,19 @@ std::vector<std::unique_ptr<dem::Effect>> bench_effects(const BenchmarkOptions& 
   return effects;
 }
 
+void apply_run_options(Scene& scene, const BenchmarkOptions& options) {
+  scene.settings.threads = options.threads;
+  if (options.settle_steps >= 0) scene.settle_steps = options.settle_steps;
+  if (options.skin > 0.0) scene.settings.skin = options.skin;
+  if (options.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(options.sort_interval);
+  if (options.steps > 0) scene.timed_steps = options.steps;
+}
+
 TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto seconds_since = [](Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); };
   TimedRun run;
-  scene.settings.threads = options.threads;
-  if (options.skin > 0.0) scene.settings.skin = options.skin;
-  if (options.sort_interval >= 0) scene.settings.sort_interval = static_cast<std::uint32_t>(options.sort_interval);
-  if (options.steps > 0) scene.timed_steps = options.steps;
+  apply_run_options(scene, options);
   const auto setup_start = Clock::now();
   dem::Simulation simulation(std::move(scene.particles), std::move(scene.walls), scene.contact, std::move(scene.effects),
                              scene.settings);

@@ -90,7 +90,11 @@ struct TimedRun {
 // directory or file it cannot create, naming it.
 void write_liggghts_deck(const Scene& scene, const BenchmarkOptions& options, const std::filesystem::path& directory);
 
-// Builds the simulation from the scene, settles it, times the stepping.
+// The command line's run options put into the scene: threads, and where given (the option not at
+// its "the benchmark's own" value) the settling steps, skin, sort interval and timed steps.
+void apply_run_options(Scene& scene, const BenchmarkOptions& options);
+
+// Builds the simulation from the scene (apply_run_options first), settles it, times the stepping.
 TimedRun time_scene(Scene scene, const BenchmarkOptions& options);
 
 }  // namespace talus::bench

@@ -400,6 +400,8 @@ class ComposedContactModel final : public ContactModel {
   void prepare_ball_ball(std::size_t n, std::size_t pair_count, int threads);
   void ball_ball_share(Particles& p, const NeighbourSearch& search, std::size_t pair_count, double dt, bool measure_energy,
                        PairLoopSums& sums);
+  void ball_ball_alone(Particles& p, const NeighbourSearch& search, std::size_t pair_count, double dt, bool measure_energy,
+                       PairLoopSums& sums);
   void compute_ball_ball(Particles& p, const NeighbourSearch& search, double dt, bool measure_energy, ContactStepTally& tally);
   static void book_ball_ball(const PairLoopSums& sums, ContactStepTally& tally);
   template <bool Excluding>

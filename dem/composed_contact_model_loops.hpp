@@ -137,7 +137,7 @@ template <bool Marking>
     __builtin_prefetch(history + k, 1);
   };
   const bool prefetching = p.size() >= touching_pair_prefetch_minimum_balls;
-  double elastic_sum = 0.0;
+  double elastic_sum = elastic;  // continued: a caller going by blocks gets the one sum of one pass
   // Two contacts at a time: their evaluations are independent (the law reads no force), so the
   // core works on the second while the first waits on its square roots and divisions. The forces
   // and tallies are added in list order, as one at a time would: the same sums, bit for bit.
@@ -162,7 +162,7 @@ template <bool Marking>
     add(a, Law::evaluate(a.input, history[a.k], options_, dt, local));
     if (measure_energy) elastic_sum += Law::stored_energy(a.input, history[a.k]);
   }
-  elastic += elastic_sum;
+  elastic = elastic_sum;
 }
 
 namespace detail {
@@ -213,14 +213,49 @@ void ComposedContactModel<Law>::ball_ball_share(Particles& p, const NeighbourSea
     const std::size_t from = std::max(share_begin, numbered), to = std::min(share_end, numbered + count);
     if (from < to) {
       const std::int32_t* listed = touching_list_.data() + detail::equal_block(pair_count, s, team).first + (from - numbered);
+      double elastic = 0.0;  // J, this segment's, added as a sum of its own
       if (thread == 0)
-        evaluate_touching_pairs<false>(listed, to - from, p, first, second, force, torque, nullptr, dt, measure_energy, local, sums.elastic);
+        evaluate_touching_pairs<false>(listed, to - from, p, first, second, force, torque, nullptr, dt, measure_energy, local, elastic);
       else
         evaluate_touching_pairs<true>(listed, to - from, p, first, second, force, torque, written_units_[thread].data(), dt, measure_energy,
-                                      local, sums.elastic);
+                                      local, elastic);
+      sums.elastic += elastic;
       sums.contacts += to - from;
     }
     numbered += count;
+  }
+  sums.dissipation += local;
+}
+
+// How many listed pairs one thread takes through pass 1 and pass 2 at a time (0: the whole list in
+// one pass each). Pass 2 then finds the columns that pass 1 has just read (both balls' positions
+// and radii, and the balls of neighbouring pairs) still in the core's caches, instead of reading
+// them from memory again once the list has outgrown the caches. The touching pairs are evaluated
+// in list order, as by one pass, so the results are the same bit for bit. What it saves is small:
+// on the 200,000-ball slope on one thread 0.989 and 0.992 of one pass's cost, measured inside one
+// process with each copy of the scene taking both ways in turn (`talus bench slope_pair_blocks`;
+// bench/RESULTS.md, issue 8, session 26). Of the sizes tried, 2,048 to 8,192 pairs did best;
+// smaller blocks lose pass 2's prefetches at each block's start, larger ones the caches. A
+// variable, not a constant, so that tests/dem/test_pair_blocks.cpp and that benchmark can
+// compare the blocks with one pass; nothing else writes it.
+inline std::size_t one_thread_pair_block = 4096;
+
+// The ball-ball contacts on one thread, without a team: the two passes by blocks of the pair list.
+template <class Law>
+void ComposedContactModel<Law>::ball_ball_alone(Particles& p, const NeighbourSearch& search, std::size_t pair_count, double dt,
+                                                bool measure_energy, PairLoopSums& sums) {
+  const std::int32_t* first = search.pair_first().data();
+  const std::int32_t* second = search.pair_second().data();
+  std::int32_t* listed = touching_list_.data();
+  const std::size_t block = one_thread_pair_block == 0 ? std::max<std::size_t>(pair_count, 1) : one_thread_pair_block;
+  DissipationTally local;
+  for (std::size_t begin = 0; begin < pair_count; begin += block) {
+    const std::size_t end = std::min(begin + block, pair_count);
+    const std::size_t count = exclusion_ ? list_touching_pairs<true>(begin, end, p, first, second, listed, sums.dissipation.spring_release)
+                                         : list_touching_pairs<false>(begin, end, p, first, second, listed, sums.dissipation.spring_release);
+    evaluate_touching_pairs<false>(listed, count, p, first, second, p.force.data(), p.torque.data(), nullptr, dt, measure_energy, local,
+                                   sums.elastic);
+    sums.contacts += count;
   }
   sums.dissipation += local;
 }
@@ -238,8 +273,12 @@ void ComposedContactModel<Law>::compute_ball_ball(Particles& p, const NeighbourS
   const int threads = thread_count_for(pair_count);
   prepare_ball_ball(p.size(), pair_count, threads);
   PairLoopSums sums;
+  if (threads == 1) {
+    ball_ball_alone(p, search, pair_count, dt, measure_energy, sums);
+  } else {
 #pragma omp parallel num_threads(threads) reduction(+ : sums)
-  ball_ball_share(p, search, pair_count, dt, measure_energy, sums);
+    ball_ball_share(p, search, pair_count, dt, measure_energy, sums);
+  }
   book_ball_ball(sums, tally);
 }
 
