@@ -148,10 +148,7 @@ InterleavedTimes step_interleaved(std::vector<std::unique_ptr<dem::Simulation>>&
       dem::Simulation& simulation = *simulations[size];
       const double before = simulation.step_totals().particle_steps;
       const auto start = Clock::now();
-      if (step_by_step)
-        for (long s = 0; s < count; ++s) simulation.step(false);
-      else
-        simulation.run_steps(static_cast<std::uint64_t>(count));
+      advance(simulation, count, step_by_step);
       const std::size_t slot = static_cast<std::size_t>(round % 2) * times.sizes + size;
       times.seconds[slot] += std::chrono::duration<double>(Clock::now() - start).count();
       times.particle_steps[slot] += simulation.step_totals().particle_steps - before;
@@ -236,10 +233,7 @@ int run_pair_blocks(const BenchmarkOptions& given) {
       dem::one_thread_pair_block = blocks[way];
       const double before = simulations[copy]->step_totals().particle_steps;
       const auto start = Clock::now();
-      if (options.step_by_step)
-        for (long s = 0; s < count; ++s) simulations[copy]->step(false);
-      else
-        simulations[copy]->run_steps(static_cast<std::uint64_t>(count));
+      advance(*simulations[copy], count, options.step_by_step);
       const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
       const double stepped = simulations[copy]->step_totals().particle_steps - before;
       seconds[copy][way] += elapsed;

@@ -88,6 +88,13 @@ void apply_run_options(Scene& scene, const BenchmarkOptions& options) {
   if (options.steps > 0) scene.timed_steps = options.steps;
 }
 
+void advance(dem::Simulation& simulation, long steps, bool step_by_step) {
+  if (step_by_step)
+    for (long s = 0; s < steps; ++s) simulation.step(false);
+  else
+    simulation.run_steps(static_cast<std::uint64_t>(steps));
+}
+
 TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto seconds_since = [](Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -106,13 +113,7 @@ TimedRun time_scene(Scene scene, const BenchmarkOptions& options) {
   const std::uint64_t rebuilds_before = simulation.neighbour_search().rebuild_count();
   const dem::Simulation::StepTotals before = simulation.step_totals();
   const auto start = Clock::now();
-  // As the engine's callers run many steps (run_steps, which fuses each step's second half-kick
-  // into the next step's first half-step where it can), or one step() at a time, as the
-  // pipeline's run loop does (it reads the state after every step).
-  if (options.step_by_step)
-    for (long s = 0; s < scene.timed_steps; ++s) simulation.step(false);
-  else
-    simulation.run_steps(static_cast<std::uint64_t>(scene.timed_steps));
+  advance(simulation, scene.timed_steps, options.step_by_step);
   run.seconds = seconds_since(start);
   const dem::Simulation::StepTotals& after = simulation.step_totals();
   run.particle_steps = after.particle_steps - before.particle_steps;

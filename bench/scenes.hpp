@@ -94,6 +94,11 @@ void write_liggghts_deck(const Scene& scene, const BenchmarkOptions& options, co
 // its "the benchmark's own" value) the settling steps, skin, sort interval and timed steps.
 void apply_run_options(Scene& scene, const BenchmarkOptions& options);
 
+// `steps` steps as the engine's callers run many (run_steps, which fuses each step's second
+// half-kick into the next step's first half-step where it can), or, where `step_by_step`, one
+// step() at a time, as the pipeline's run loop does (it reads the state after every step).
+void advance(dem::Simulation& simulation, long steps, bool step_by_step);
+
 // Builds the simulation from the scene (apply_run_options first), settles it, times the stepping.
 TimedRun time_scene(Scene scene, const BenchmarkOptions& options);
 
