@@ -77,6 +77,10 @@ done
 #    and every contact law with bonds;
 #  - gravity folded into the force reset, 43 s: two 300-ball heaps side by
 #    side for 3,000 steps, sleeping and not; every dynamic test folds gravity.
+# One more, left out on 2026-12-25: the pair blocks against one pass, 33 s there (0.8 s in the
+# Release build): three runs of two heaps each to compare their bits, an arithmetic invariant;
+# the blocks' loop itself runs in every sanitized dynamic test on one thread with more than
+# 4,096 listed pairs (the two-to-four-thread comparison's one-thread runs, the prefetch test).
 # The [slow] tests (10^5-step piles, the demo) are left out by the label.
 slow_under_sanitizers=(
   "mesh: packing a box-shaped pit: dense, no overlap, mass conserved"
@@ -85,6 +89,7 @@ slow_under_sanitizers=(
   "pipeline: a run killed with SIGKILL resumes from its last periodic checkpoint to the uninterrupted result"
   "dem: sleepers and bonds follow their balls through the spatial sort"
   "dem: gravity folded into the force reset moves the balls as gravity added after the contacts"
+  "dem: one thread's ball-ball pairs taken a block at a time give one pass's state bit for bit"
 )
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=None \

@@ -27,12 +27,12 @@ struct PairBlockScope {  // restores the engine's block size
   ~PairBlockScope() { one_thread_pair_block = saved; }
 };
 
-// A dense polydisperse heap of 12 x 12 columns falling into a box with a triangulated floor.
+// A dense polydisperse heap of 12 x 12 columns, 25 balls high, falling into a box with a triangulated floor.
 Simulation polydisperse_heap() {
   std::mt19937 random(11);
   std::uniform_real_distribution<double> radius(0.40, 0.47), jitter(-0.02, 0.02);
   Particles particles;
-  for (std::size_t i = 0; i < 3000; ++i) {
+  for (std::size_t i = 0; i < 3600; ++i) {
     const auto layer = static_cast<double>(i / 144), a = static_cast<double>((i / 12) % 12), b = static_cast<double>(i % 12);
     particles.add(ball({0.5 + a + jitter(random), 0.5 + b + jitter(random), 0.6 + layer}, radius(random)));
   }
